@@ -18,21 +18,32 @@ them uninitialised) and are not compared. A message in any other layout (another
 ``deserialize_message`` + :func:`mreseat_msgs_py.conversions.measurement_from_state_msg`,
 with its checks and errors. Equality with ``serialize_message`` / ``deserialize_message``
 is tested in ``tests/test_msgs_contract.py``.
+
+The ``floor/trajectory`` chunks (:func:`floor_chunk_to_cdr`, :func:`floor_chunk_from_cdr`)
+are packed and parsed with numpy over the same kind of layout table, computed once per
+chunk length: rclpy took ~0.6 ms to deserialise a 50-point chunk and ~0.8 ms to build and
+serialise one, a stall of the plant's loop every 50 steps; numpy takes ~15 us.
 """
 
 from __future__ import annotations
 
 import math
 import struct
+from dataclasses import dataclass
+from functools import lru_cache
 
+import numpy as np
+from numpy.typing import NDArray
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
 from mreseat_control.base import Measurement
 from mreseat_msgs_py.conversions import (
+    FloorChunk,
     SuspensionState,
     current_from_msg,
+    floor_chunk_from_msg,
     measurement_from_state_msg,
     measurement_from_values,
     state_to_msg,
@@ -42,6 +53,9 @@ from mreseat_plant.errors import ParameterError
 __all__ = [
     "current_from_cdr",
     "current_to_cdr",
+    "floor_chunk_from_cdr",
+    "floor_chunk_to_cdr",
+    "floor_message_from_cdr",
     "measurement_from_state_cdr",
     "state_to_cdr",
 ]
@@ -139,3 +153,183 @@ def current_from_cdr(data: bytes) -> float:
             msg = f"coil current message of {len(data)} bytes cannot be deserialised: {err}"
             raise ParameterError(msg) from err
     return current_from_msg(Float64(data=value)) if not math.isfinite(value) else value
+
+
+# --- floor/trajectory chunks ----------------------------------------------------------------
+
+_FLOOR_PREFIX_END = 40  # payload: stamp 0-8, frame_id "world" 8-18, names 20-34, count 36
+
+
+def _align(offset: int, n: int) -> int:
+    return offset + (-offset) % n
+
+
+@dataclass(frozen=True, slots=True)
+class _FloorLayout:
+    """Byte layout of a serialized ``n``-point floor chunk (buffer offsets, header included).
+
+    ``constant`` holds the indices and values of the bytes with meaning that are not data
+    (encapsulation, frame_id, joint name, counts); padding is left out (rclpy does not
+    initialise it). Doubles are 8-aligned relative to the payload, so they sit at buffer
+    offsets 4 (mod 8): ``doubles`` indexes a float64 view that starts at byte 4.
+    """
+
+    size: int
+    constant_index: NDArray[np.intp]
+    constant_value: NDArray[np.uint8]
+    positions: NDArray[np.intp]  # float64 view indices
+    velocities: NDArray[np.intp]
+    accelerations: NDArray[np.intp]
+    sec: NDArray[np.intp]  # int32 view indices of time_from_start.sec
+    nanosec: NDArray[np.intp]
+
+
+@lru_cache(maxsize=16)
+def _floor_layout(n: int) -> _FloorLayout:
+    """Walk the XCDR1 rules for an ``n``-point chunk; check it against rclpy's bytes."""
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+    from mreseat_msgs_py.topics import FLOOR_JOINT
+
+    pos: list[int] = []
+    vel: list[int] = []
+    acc: list[int] = []
+    sec: list[int] = []
+    nsec: list[int] = []
+    counts: list[int] = [36]  # payload offsets of the 4-byte counts that are not data
+    off = _FLOOR_PREFIX_END
+    for _ in range(n):
+        for out in (pos, vel, acc):
+            off = _align(off, 4)
+            counts.append(off)
+            off = _align(off + 4, 8)
+            out.append(off)
+            off += 8
+        off = _align(off, 4)
+        counts.append(off)  # effort: empty
+        off += 4
+        sec.append(off)
+        nsec.append(off + 4)
+        off += 8
+    content_end = _HEADER + off
+    # rclpy's serialization of a chunk with distinct values locates every field for sure
+    msg = JointTrajectory()
+    msg.header.frame_id = "world"
+    msg.joint_names = [FLOOR_JOINT]
+    for i in range(n):
+        point = JointTrajectoryPoint()
+        point.positions = [float(3 * i + 1)]
+        point.velocities = [float(3 * i + 2)]
+        point.accelerations = [float(3 * i + 3)]
+        point.time_from_start.sec = i + 7
+        point.time_from_start.nanosec = i + 11
+        msg.points.append(point)
+    ref = serialize_message(msg)
+    as_f64 = np.frombuffer(ref, dtype="<f8", count=(len(ref) - _HEADER) // 8, offset=_HEADER)
+    as_i32 = np.frombuffer(ref, dtype="<i4", count=len(ref) // 4)
+    idx = {name: np.asarray(v, dtype=np.intp) for name, v in
+           (("pos", pos), ("vel", vel), ("acc", acc))}
+    f64 = {k: v // 8 for k, v in idx.items()}
+    sec_i = (np.asarray(sec, dtype=np.intp) + _HEADER) // 4
+    nsec_i = (np.asarray(nsec, dtype=np.intp) + _HEADER) // 4
+    i = np.arange(n)
+    # rclpy's buffer is its computed serialized size (44 + 64 n bytes here): the content,
+    # then padding that readers skip. Messages of exactly that size take the fast path.
+    size = len(ref)
+    if (size < content_end or ref[0:2] != _CDR_LE
+            or not np.array_equal(as_f64[f64["pos"]], 3 * i + 1.0)
+            or not np.array_equal(as_f64[f64["vel"]], 3 * i + 2.0)
+            or not np.array_equal(as_f64[f64["acc"]], 3 * i + 3.0)
+            or not np.array_equal(as_i32[sec_i], i + 7)
+            or not np.array_equal(as_i32[nsec_i], i + 11)):
+        msg_ = (f"serialized {n}-point floor/trajectory does not have the layout of this "
+                f"module ({len(ref)} bytes, content expected to end at {content_end})")
+        raise ParameterError(msg_)
+    constant = [0, 1, *range(_HEADER + 8, _HEADER + 18), *range(_HEADER + 20, _HEADER + 34)]
+    for c in counts:
+        constant.extend(range(_HEADER + c, _HEADER + c + 4))
+    constant_index = np.asarray(constant, dtype=np.intp)
+    ref_u8 = np.frombuffer(ref, dtype=np.uint8)
+    return _FloorLayout(size, constant_index, ref_u8[constant_index].copy(), f64["pos"],
+                        f64["vel"], f64["acc"], sec_i, nsec_i)
+
+
+def floor_chunk_to_cdr(chunk: FloorChunk) -> bytes:
+    """Serialized :func:`~mreseat_msgs_py.conversions.floor_chunk_to_msg` (padding zero).
+
+    ``deserialize_message`` of the result equals ``floor_chunk_to_msg(chunk)``.
+    """
+    n = len(chunk)
+    if n == 0:
+        return serialize_message(_empty_floor_msg(chunk))
+    lay = _floor_layout(n)
+    buf = np.zeros(_align(lay.size, 8) + 8, dtype=np.uint8)
+    buf[lay.constant_index] = lay.constant_value
+    f64 = buf[_HEADER:_HEADER + 8 * ((buf.size - _HEADER) // 8)].view("<f8")
+    i32 = buf[: 4 * (buf.size // 4)].view("<i4")
+    u32 = i32.view("<u4")
+    start_ns = int(chunk.stamp_ns[0])
+    sec, nanosec = divmod(start_ns, _NS)
+    i32[1] = sec
+    u32[2] = nanosec
+    f64[lay.positions] = chunk.displacement_m
+    f64[lay.velocities] = chunk.velocity_m_per_s
+    f64[lay.accelerations] = chunk.accel_m_per_s2
+    rel = np.asarray(chunk.stamp_ns, dtype=np.int64) - start_ns
+    i32[lay.sec] = rel // _NS
+    u32[lay.nanosec] = rel % _NS
+    return buf[: lay.size].tobytes()
+
+
+def _empty_floor_msg(chunk: FloorChunk) -> JointTrajectory:
+    from mreseat_msgs_py.conversions import floor_chunk_to_msg
+
+    return floor_chunk_to_msg(chunk)
+
+
+def floor_chunk_from_cdr(data: bytes) -> FloorChunk:
+    """``floor_chunk_from_msg(deserialize_message(data, JointTrajectory))``.
+
+    The same chunk to the last bit and the same ParameterError for a malformed message
+    (anything not in the layout above takes that general path).
+    """
+    return floor_message_from_cdr(data)[1]
+
+
+def floor_message_from_cdr(data: bytes) -> tuple[int, FloorChunk]:
+    """``(header.stamp [ns], chunk)`` of a serialized ``floor/trajectory`` message.
+
+    The stamp matters for the end-of-record marker (no points), whose stamp is the last
+    sample's. Errors as :func:`floor_chunk_from_cdr`.
+    """
+    if len(data) >= _HEADER + _FLOOR_PREFIX_END and data[0:2] == _CDR_LE:
+        (n,) = struct.unpack_from("<I", data, _HEADER + 36)
+        try:
+            lay = _floor_layout(n) if 0 < n <= 100_000 else None
+        except ParameterError:
+            lay = None
+        if lay is not None and len(data) == lay.size:
+            u8 = np.frombuffer(data, dtype=np.uint8)
+            if np.array_equal(u8[lay.constant_index], lay.constant_value):
+                f64 = np.frombuffer(data, dtype="<f8", count=(len(data) - _HEADER) // 8,
+                                    offset=_HEADER)
+                i32 = np.frombuffer(data, dtype="<i4", count=len(data) // 4)
+                sec0, nsec0 = struct.unpack_from("<iI", data, _HEADER)
+                stamps = (sec0 * _NS + nsec0
+                          + i32[lay.sec].astype(np.int64) * _NS
+                          + i32[lay.nanosec].view("<u4").astype(np.int64))
+                disp, velo, accel = (f64[lay.positions], f64[lay.velocities],
+                                     f64[lay.accelerations])
+                ordered = n == 1 or bool((np.diff(stamps) > 0).all())
+                finite = bool(np.isfinite(disp).all() and np.isfinite(velo).all()
+                              and np.isfinite(accel).all())
+                if ordered and finite:
+                    return sec0 * _NS + nsec0, FloorChunk(stamps, disp.copy(), velo.copy(),
+                                                          accel.copy())
+    try:
+        msg = deserialize_message(data, JointTrajectory)
+    except Exception as err:
+        msg_ = f"floor/trajectory of {len(data)} bytes cannot be deserialised: {err}"
+        raise ParameterError(msg_) from err
+    stamp = msg.header.stamp
+    return int(stamp.sec) * _NS + int(stamp.nanosec), floor_chunk_from_msg(msg)

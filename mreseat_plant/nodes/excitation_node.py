@@ -32,9 +32,10 @@ from rclpy.clock import ClockType
 from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import JointTrajectory
 
-from mreseat_msgs_py.conversions import FloorChunk, clock_from_msg, floor_chunk_to_msg, ns_to_time
+from mreseat_msgs_py.conversions import FloorChunk, clock_from_msg, ns_to_time
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import CLOCK, FLOOR_JOINT, FLOOR_TRAJECTORY
+from mreseat_msgs_py.wire import floor_chunk_to_cdr
 from mreseat_plant.errors import ParameterError
 from mreseat_plant.nodes.runtime import GraphNode, declare_parameters, param, run_node
 
@@ -161,7 +162,8 @@ class ExcitationNode(GraphNode):
                 ex.velocity_m_per_s[i:j],
                 ex.accel_m_per_s2[i:j],
             )
-            self._pub.publish(floor_chunk_to_msg(chunk))
+            # packed with numpy (mreseat_msgs_py.wire): ~25 us instead of ~0.8 ms
+            self._pub.publish(floor_chunk_to_cdr(chunk))
             self.next_index = j
             self.chunks += 1
         if self.next_index >= self.n and not self._end_sent:

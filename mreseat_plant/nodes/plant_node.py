@@ -58,8 +58,6 @@ from mreseat_msgs_py.conversions import (
     clock_to_msg,
     fill_accel_msg,
     fill_clock_msg,
-    floor_chunk_from_msg,
-    time_to_ns,
 )
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import (
@@ -71,7 +69,7 @@ from mreseat_msgs_py.topics import (
     SEAT_ACCEL,
     SUSPENSION_STATE,
 )
-from mreseat_msgs_py.wire import current_from_cdr, state_to_cdr
+from mreseat_msgs_py.wire import current_from_cdr, floor_message_from_cdr, state_to_cdr
 from mreseat_plant.errors import MreseatError, ParameterError
 from mreseat_plant.nodes.runtime import GraphNode, declare_parameters, param, run_node
 
@@ -267,7 +265,8 @@ class PlantNode(GraphNode):
             else None
         )
         self._floor_sub = self.create_subscription(
-            JointTrajectory, FLOOR_TRAJECTORY.name, self._on_floor, qos_profile(FLOOR_TRAJECTORY)
+            JointTrajectory, FLOOR_TRAJECTORY.name, self._on_floor, qos_profile(FLOOR_TRAJECTORY),
+            raw=True,  # parsed by mreseat_msgs_py.wire (rclpy: ~0.7 ms per 50-point chunk)
         )
         self._current_sub = self.create_subscription(
             Float64, COIL_CURRENT.name, self._on_current, qos_profile(COIL_CURRENT),
@@ -286,35 +285,32 @@ class PlantNode(GraphNode):
     def _index(self, stamp_ns: int) -> int:
         return round(stamp_ns * self.rate_hz * 1e-9)
 
-    def _on_floor(self, msg: JointTrajectory) -> None:
+    def _on_floor(self, data: bytes) -> None:
         with self._lock:
-            self._on_floor_locked(msg)
+            self._on_floor_locked(data)
 
-    def _on_floor_locked(self, msg: JointTrajectory) -> None:
+    def _on_floor_locked(self, data: bytes) -> None:
         self._last_floor_s = time.monotonic()
-        if not msg.points:  # end-of-record marker
-            self.end_index = self._index(time_to_ns(msg.header.stamp)) + 1
-            self._try_step()
-            return
         try:
-            chunk = floor_chunk_from_msg(msg)
+            stamp_ns, chunk = floor_message_from_cdr(data)
         except ParameterError as err:
             self.bad_message(FLOOR_TRAJECTORY.name, err)
             return
+        if len(chunk) == 0:  # end-of-record marker, stamped with the last sample's time
+            self.end_index = self._index(stamp_ns) + 1
+            self._try_step()
+            return
         limit = self.k_next + round(self.params.floor_buffer_s * self.rate_hz)
-        for i in range(len(chunk)):
-            k = self._index(int(chunk.stamp_ns[i]))
+        indices = np.rint(chunk.stamp_ns * self.rate_hz * 1e-9).astype(np.int64).tolist()
+        for k, x, v, a in zip(indices, chunk.displacement_m.tolist(),
+                              chunk.velocity_m_per_s.tolist(), chunk.accel_m_per_s2.tolist(),
+                              strict=True):
             if k < self.k_next or k in self.buffer:
                 continue
             if k > limit:
                 self.overflow_samples += 1
                 continue
-            self.buffer[k] = self._sample_cls(
-                k / self.rate_hz,
-                float(chunk.displacement_m[i]),
-                float(chunk.velocity_m_per_s[i]),
-                float(chunk.accel_m_per_s2[i]),
-            )
+            self.buffer[k] = self._sample_cls(k / self.rate_hz, x, v, a)
         self._try_step()
 
     def _on_current(self, data: bytes) -> None:
