@@ -304,8 +304,11 @@ def floor_message_from_cdr(data: bytes) -> tuple[int, FloorChunk]:
     """
     if len(data) >= _HEADER + _FLOOR_PREFIX_END and data[0:2] == _CDR_LE:
         (n,) = struct.unpack_from("<I", data, _HEADER + 36)
+        # every point takes at least 56 bytes (the layout walk), so a count the data cannot
+        # hold (garbage, another layout) never builds a layout: that costs ~27 us a point
+        most = (len(data) - _HEADER - _FLOOR_PREFIX_END) // 56
         try:
-            lay = _floor_layout(n) if 0 < n <= 100_000 else None
+            lay = _floor_layout(n) if 0 < n <= min(most, 100_000) else None
         except ParameterError:
             lay = None
         if lay is not None and len(data) == lay.size:

@@ -233,3 +233,229 @@ def test_wire_state_and_current_equal_rclpy_serialization() -> None:
         wire.current_from_cdr(serialize_message(Float64(data=math.nan)))
     with pytest.raises(ParameterError, match=r"coil current message of 2 bytes"):
         wire.current_from_cdr(b"\x00\x01")
+
+
+# --- wire: floor/trajectory chunks against rclpy ----------------------------------------------
+
+
+def _irregular_chunk(n: int, start_ns: int, seed: int) -> conv.FloorChunk:
+    """n samples from start_ns with irregular steps (1 ns to ~1.5 s, crossing seconds) and
+    random values, a few of them awkward doubles (-0.0, subnormal, huge)."""
+    rng = np.random.default_rng(seed)
+    steps = rng.integers(1, 1_500_000_000, n - 1) if n > 1 else np.zeros(0, np.int64)
+    if n > 2:
+        steps[0] = 1
+    stamps = start_ns + np.concatenate(([0], np.cumsum(steps))).astype(np.int64)
+    data = rng.normal(0.0, 1.0, (3, n)) * 10.0 ** rng.integers(-9, 3, (3, n))
+    awkward = np.array([-0.0, 5e-324, -1.7e308])
+    data.flat[: min(data.size, 3)] = awkward[: min(data.size, 3)]
+    return conv.FloorChunk(stamps, data[0], data[1], data[2])
+
+
+def _assert_same_chunk(got: conv.FloorChunk, want: conv.FloorChunk) -> None:
+    for name in ("stamp_ns", "displacement_m", "velocity_m_per_s", "accel_m_per_s2"):
+        a, b = getattr(got, name), getattr(want, name)
+        assert np.array_equal(a, b), name
+        assert a.dtype == b.dtype, name
+        assert a.tobytes() == b.tobytes(), name  # bit for bit (-0.0)
+
+
+def _reference_chunk(data: bytes) -> conv.FloorChunk:
+    """The library path: rclpy's deserialize_message + floor_chunk_from_msg."""
+    from rclpy.serialization import deserialize_message
+    from trajectory_msgs.msg import JointTrajectory
+
+    return conv.floor_chunk_from_msg(deserialize_message(data, JointTrajectory))
+
+
+FLOOR_STARTS_NS = (0, 123, 7_250_000_001)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 50, 51])
+def test_wire_floor_chunk_equals_rclpy_serialization(n: int) -> None:
+    """floor_chunk_to_cdr deserialises (rclpy) to floor_chunk_to_msg(chunk) and has rclpy's
+    length; floor_chunk_from_cdr of rclpy's bytes and of ours is floor_chunk_from_msg's
+    chunk bit for bit, and floor_message_from_cdr gives the header stamp with it."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from trajectory_msgs.msg import JointTrajectory
+
+    from mreseat_msgs_py import wire
+
+    for seed, start_ns in enumerate(FLOOR_STARTS_NS):
+        chunk = _irregular_chunk(n, start_ns, seed + 100 * n)
+        msg = conv.floor_chunk_to_msg(chunk)
+        ref = serialize_message(msg)
+        ours = wire.floor_chunk_to_cdr(chunk)
+        assert isinstance(ours, bytes)
+        assert len(ours) == len(ref)
+        assert deserialize_message(ours, JointTrajectory) == msg
+        want = conv.floor_chunk_from_msg(msg)
+        _assert_same_chunk(want, chunk)  # the reference itself is exact
+        for data in (ref, ours):
+            _assert_same_chunk(wire.floor_chunk_from_cdr(data), want)
+            stamp_ns, got = wire.floor_message_from_cdr(data)
+            assert stamp_ns == start_ns
+            assert type(stamp_ns) is int
+            _assert_same_chunk(got, want)
+        # the chunk as the excitation node slices it (views of longer arrays)
+        long = _irregular_chunk(n + 4, start_ns, seed)
+        view = conv.FloorChunk(long.stamp_ns[2:n + 2], long.displacement_m[2:n + 2],
+                               long.velocity_m_per_s[2:n + 2], long.accel_m_per_s2[2:n + 2])
+        assert deserialize_message(wire.floor_chunk_to_cdr(view), JointTrajectory) == (
+            conv.floor_chunk_to_msg(view))
+
+
+def test_wire_floor_chunk_fast_path_needs_no_rclpy(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Chunks in the layout (rclpy's bytes and ours) are parsed without deserialize_message,
+    the point of the module (a 50-point deserialisation stalled the plant's loop)."""
+    from rclpy.serialization import serialize_message
+
+    from mreseat_msgs_py import wire
+
+    chunks = [_irregular_chunk(n, 2_000_000_007, n) for n in (1, 2, 50)]
+    encoded = [(c, serialize_message(conv.floor_chunk_to_msg(c)), wire.floor_chunk_to_cdr(c))
+               for c in chunks]
+
+    def no_library(*_args: object) -> None:
+        raise AssertionError("took the general path")
+
+    monkeypatch.setattr(wire, "deserialize_message", no_library)
+    for chunk, ref, ours in encoded:
+        for data in (ref, ours):
+            _assert_same_chunk(wire.floor_chunk_from_cdr(data), chunk)
+
+
+def test_wire_floor_end_marker_gives_its_stamp() -> None:
+    """The excitation node's end-of-record marker (joint 'floor', no points, default
+    frame_id) parses to an empty chunk and the header stamp of the last sample."""
+    from rclpy.serialization import serialize_message
+    from trajectory_msgs.msg import JointTrajectory
+
+    from mreseat_msgs_py import wire
+
+    for last_ns in (0, 999, 12_345_678_901):
+        end = JointTrajectory()
+        end.header.stamp = conv.ns_to_time(last_ns)
+        end.joint_names = ["floor"]
+        data = serialize_message(end)
+        stamp_ns, chunk = wire.floor_message_from_cdr(data)
+        assert stamp_ns == last_ns
+        assert len(chunk) == 0
+        _assert_same_chunk(chunk, conv.floor_chunk_from_msg(end))
+        assert len(wire.floor_chunk_from_cdr(data)) == 0
+        end.header.frame_id = "world"  # as floor chunks are framed: still the general path
+        assert wire.floor_message_from_cdr(serialize_message(end))[0] == last_ns
+
+
+def test_wire_floor_other_layouts_take_the_general_path() -> None:
+    """Messages outside the fast layout give floor_chunk_from_msg's chunk: more joints,
+    another frame_id or joint name of the same length, extra fields, trailing bytes."""
+    from rclpy.serialization import serialize_message
+
+    from mreseat_msgs_py import wire
+
+    chunk = _irregular_chunk(3, 4_000_000_123, 7)
+    extra = np.array([11.0, 12.0, 13.0])
+    for names in (["x", "floor"], ["floor", "x"]):
+        msg = conv.floor_chunk_to_msg(chunk)
+        msg.joint_names = names
+        j = names.index("floor")
+        for i, point in enumerate(msg.points):
+            for field in ("positions", "velocities", "accelerations"):
+                values = [extra[i]]
+                values.insert(j, getattr(point, field)[0])
+                setattr(point, field, values)
+        data = serialize_message(msg)
+        _assert_same_chunk(wire.floor_chunk_from_cdr(data), conv.floor_chunk_from_msg(msg))
+        _assert_same_chunk(wire.floor_chunk_from_cdr(data), chunk)
+    msg = conv.floor_chunk_to_msg(chunk)
+    msg.header.frame_id = "earth"  # the same length: only the constant bytes tell
+    data = serialize_message(msg)
+    assert len(data) == len(wire.floor_chunk_to_cdr(chunk))
+    assert wire.floor_message_from_cdr(data)[0] == 4_000_000_123
+    _assert_same_chunk(wire.floor_chunk_from_cdr(data), chunk)
+    msg = conv.floor_chunk_to_msg(chunk)
+    msg.points[1].effort = [0.5]
+    _assert_same_chunk(wire.floor_chunk_from_cdr(serialize_message(msg)), chunk)
+    # another writer's buffer without rclpy's trailing bytes, or with more of them
+    ours = wire.floor_chunk_to_cdr(chunk)
+    for data in (ours[:-4], ours + bytes(8)):
+        _assert_same_chunk(wire.floor_chunk_from_cdr(data), _reference_chunk(data))
+        _assert_same_chunk(wire.floor_chunk_from_cdr(data), chunk)
+
+
+def test_wire_floor_bad_messages_raise_the_reference_error() -> None:
+    """Malformed chunks raise the ParameterError of floor_chunk_from_msg; bytes that are not a
+    JointTrajectory raise a ParameterError saying so (never another exception)."""
+    from rclpy.serialization import serialize_message
+
+    from mreseat_msgs_py import wire
+
+    def both(msg: object, pattern: str) -> None:
+        with pytest.raises(ParameterError, match=pattern) as want:
+            conv.floor_chunk_from_msg(msg)
+        with pytest.raises(ParameterError, match=pattern) as got:
+            wire.floor_chunk_from_cdr(serialize_message(msg))
+        assert str(got.value) == str(want.value)
+
+    chunk = _irregular_chunk(4, 1_500_000_000, 3)
+    for field in ("displacement_m", "velocity_m_per_s", "accel_m_per_s2"):
+        for bad in (math.nan, math.inf, -math.inf):
+            arrays = {f: getattr(chunk, f).copy() for f in
+                      ("displacement_m", "velocity_m_per_s", "accel_m_per_s2")}
+            arrays[field][2] = bad
+            bad_chunk = conv.FloorChunk(chunk.stamp_ns, **arrays)
+            pattern = r"contains a non-finite position, velocity or acceleration"
+            both(conv.floor_chunk_to_msg(bad_chunk), pattern)
+            with pytest.raises(ParameterError, match=pattern):
+                wire.floor_chunk_from_cdr(wire.floor_chunk_to_cdr(bad_chunk))
+    for stamps in ([0, 5, 5, 9], [0, 5, 4, 9], [9, 5, 3, 1]):
+        unordered = conv.FloorChunk(np.array(stamps, dtype=np.int64) + 1_500_000_000,
+                                    chunk.displacement_m, chunk.velocity_m_per_s,
+                                    chunk.accel_m_per_s2)
+        pattern = r"not in strictly increasing time order"
+        both(conv.floor_chunk_to_msg(unordered), pattern)
+        with pytest.raises(ParameterError, match=pattern):
+            wire.floor_message_from_cdr(wire.floor_chunk_to_cdr(unordered))
+    for names in (["flood"], ["base"], [], ["seat", "head"]):  # "flood": the same length
+        msg = conv.floor_chunk_to_msg(chunk)
+        msg.joint_names = names
+        both(msg, rf"joint_names={names!r}; expected to contain 'floor'".replace("[", r"\["))
+    msg = conv.floor_chunk_to_msg(chunk)
+    msg.joint_names = ["x", "floor"]  # one value per point for two joints
+    both(msg, r"points\[0\]\.positions has 1 values; expected 2")
+    with pytest.raises(ParameterError, match=r"floor/trajectory of 3 bytes cannot be deserial"):
+        wire.floor_chunk_from_cdr(b"\x00\x01\x00")
+    with pytest.raises(ParameterError, match=r"floor/trajectory of 0 bytes cannot be deserial"):
+        wire.floor_message_from_cdr(b"")
+    ours = wire.floor_chunk_to_cdr(chunk)
+    with pytest.raises(ParameterError, match=r"floor/trajectory of 200 bytes cannot be"):
+        wire.floor_chunk_from_cdr(ours[:200])  # truncated inside the points
+    rng = np.random.default_rng(21)
+    for i in range(60):
+        data = rng.bytes(int(rng.integers(0, 400)))
+        if i % 2:  # past the encapsulation check, into the layout code with a garbage count
+            data = b"\x00\x01\x00\x00" + data
+        with pytest.raises(ParameterError, match=r"^floor/trajectory "):
+            wire.floor_message_from_cdr(data)
+
+
+def test_wire_floor_garbage_count_builds_no_layout(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A short message whose point count is large (garbage, another layout) must not make
+    the parser build an n-point layout through rclpy (~27 us a point: 2.7 s for 100000, a
+    stall of the plant's loop); it takes the general path and raises."""
+    from mreseat_msgs_py import wire
+
+    asked: list[int] = []
+    layout = wire._floor_layout
+
+    def spy(n: int) -> object:
+        asked.append(n)
+        return layout(n)
+
+    monkeypatch.setattr(wire, "_floor_layout", spy)
+    for n in (2, 60_000, 100_000):
+        data = b"\x00\x01\x00\x00" + bytes(36) + n.to_bytes(4, "little") + bytes(20)
+        with pytest.raises(ParameterError, match=r"^floor/trajectory "):
+            wire.floor_message_from_cdr(data)
+    assert asked == []  # 64 bytes hold no point of the layout
