@@ -174,7 +174,8 @@ class _FloorLayout:
     offsets 4 (mod 8): ``doubles`` indexes a float64 view that starts at byte 4.
     """
 
-    size: int
+    size: int  # bytes on the wire: header + content (what a publish of the message sends)
+    serialized_size: int  # rclpy's serialize_message buffer: the content, then padding
     constant_index: NDArray[np.intp]
     constant_value: NDArray[np.uint8]
     positions: NDArray[np.intp]  # float64 view indices
@@ -233,10 +234,11 @@ def _floor_layout(n: int) -> _FloorLayout:
     sec_i = (np.asarray(sec, dtype=np.intp) + _HEADER) // 4
     nsec_i = (np.asarray(nsec, dtype=np.intp) + _HEADER) // 4
     i = np.arange(n)
-    # rclpy's buffer is its computed serialized size (44 + 64 n bytes here): the content,
-    # then padding that readers skip. Messages of exactly that size take the fast path.
-    size = len(ref)
-    if (size < content_end or ref[0:2] != _CDR_LE
+    # rclpy's serialize_message buffer is its computed maximum (44 + 64 n bytes here): the
+    # content, then padding. A published message goes on the wire with the content only
+    # (48 + 56 n bytes), and strict readers (rosbags) reject the padded form, so that is what
+    # floor_chunk_to_cdr returns; both lengths take the fast path.
+    if (len(ref) < content_end or ref[0:2] != _CDR_LE
             or not np.array_equal(as_f64[f64["pos"]], 3 * i + 1.0)
             or not np.array_equal(as_f64[f64["vel"]], 3 * i + 2.0)
             or not np.array_equal(as_f64[f64["acc"]], 3 * i + 3.0)
@@ -250,8 +252,8 @@ def _floor_layout(n: int) -> _FloorLayout:
         constant.extend(range(_HEADER + c, _HEADER + c + 4))
     constant_index = np.asarray(constant, dtype=np.intp)
     ref_u8 = np.frombuffer(ref, dtype=np.uint8)
-    return _FloorLayout(size, constant_index, ref_u8[constant_index].copy(), f64["pos"],
-                        f64["vel"], f64["acc"], sec_i, nsec_i)
+    return _FloorLayout(content_end, len(ref), constant_index, ref_u8[constant_index].copy(),
+                        f64["pos"], f64["vel"], f64["acc"], sec_i, nsec_i)
 
 
 def floor_chunk_to_cdr(chunk: FloorChunk) -> bytes:
@@ -261,7 +263,9 @@ def floor_chunk_to_cdr(chunk: FloorChunk) -> bytes:
     """
     n = len(chunk)
     if n == 0:
-        return serialize_message(_empty_floor_msg(chunk))
+        msg = ("floor_chunk_to_cdr got a chunk of 0 samples; expected at least 1 (the "
+               "end-of-record marker is a message with no points, stamped with the last sample)")
+        raise ParameterError(msg)
     lay = _floor_layout(n)
     buf = np.zeros(_align(lay.size, 8) + 8, dtype=np.uint8)
     buf[lay.constant_index] = lay.constant_value
@@ -279,12 +283,6 @@ def floor_chunk_to_cdr(chunk: FloorChunk) -> bytes:
     i32[lay.sec] = rel // _NS
     u32[lay.nanosec] = rel % _NS
     return buf[: lay.size].tobytes()
-
-
-def _empty_floor_msg(chunk: FloorChunk) -> JointTrajectory:
-    from mreseat_msgs_py.conversions import floor_chunk_to_msg
-
-    return floor_chunk_to_msg(chunk)
 
 
 def floor_chunk_from_cdr(data: bytes) -> FloorChunk:
@@ -308,10 +306,10 @@ def floor_message_from_cdr(data: bytes) -> tuple[int, FloorChunk]:
         # hold (garbage, another layout) never builds a layout: that costs ~27 us a point
         most = (len(data) - _HEADER - _FLOOR_PREFIX_END) // 56
         try:
-            lay = _floor_layout(n) if 0 < n <= min(most, 100_000) else None
+            lay = _floor_layout(n) if 0 <= n <= min(most, 100_000) else None
         except ParameterError:
             lay = None
-        if lay is not None and len(data) == lay.size:
+        if lay is not None and len(data) in (lay.size, lay.serialized_size):
             u8 = np.frombuffer(data, dtype=np.uint8)
             if np.array_equal(u8[lay.constant_index], lay.constant_value):
                 f64 = np.frombuffer(data, dtype="<f8", count=(len(data) - _HEADER) // 8,

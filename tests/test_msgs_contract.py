@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rosbags.typesys import Stores, get_typestore
 
 from mreseat_msgs_py.topics import STATE_JOINTS, TOPICS, markdown_table
 from mreseat_plant.errors import ParameterError
@@ -271,11 +272,16 @@ def _reference_chunk(data: bytes) -> conv.FloorChunk:
 FLOOR_STARTS_NS = (0, 123, 7_250_000_001)
 
 
+_TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+
 @pytest.mark.parametrize("n", [1, 2, 3, 50, 51])
 def test_wire_floor_chunk_equals_rclpy_serialization(n: int) -> None:
-    """floor_chunk_to_cdr deserialises (rclpy) to floor_chunk_to_msg(chunk) and has rclpy's
-    length; floor_chunk_from_cdr of rclpy's bytes and of ours is floor_chunk_from_msg's
-    chunk bit for bit, and floor_message_from_cdr gives the header stamp with it."""
+    """floor_chunk_to_cdr deserialises (rclpy) to floor_chunk_to_msg(chunk) and is, byte for
+    byte, what rosbags serialises for that message (the wire form: rclpy's serialize_message
+    appends padding that rosbags rejects); floor_chunk_from_cdr of rclpy's bytes and of ours
+    is floor_chunk_from_msg's chunk bit for bit, and floor_message_from_cdr gives the header
+    stamp with it."""
     from rclpy.serialization import deserialize_message, serialize_message
     from trajectory_msgs.msg import JointTrajectory
 
@@ -287,7 +293,10 @@ def test_wire_floor_chunk_equals_rclpy_serialization(n: int) -> None:
         ref = serialize_message(msg)
         ours = wire.floor_chunk_to_cdr(chunk)
         assert isinstance(ours, bytes)
-        assert len(ours) == len(ref)
+        rosbags_msg = _TYPESTORE.deserialize_cdr(ours, "trajectory_msgs/msg/JointTrajectory")
+        assert bytes(_TYPESTORE.serialize_cdr(
+            rosbags_msg, "trajectory_msgs/msg/JointTrajectory")) == ours
+        assert len(ours) <= len(ref)
         assert deserialize_message(ours, JointTrajectory) == msg
         want = conv.floor_chunk_from_msg(msg)
         _assert_same_chunk(want, chunk)  # the reference itself is exact
@@ -371,15 +380,15 @@ def test_wire_floor_other_layouts_take_the_general_path() -> None:
     msg = conv.floor_chunk_to_msg(chunk)
     msg.header.frame_id = "earth"  # the same length: only the constant bytes tell
     data = serialize_message(msg)
-    assert len(data) == len(wire.floor_chunk_to_cdr(chunk))
+    assert len(data) == wire._floor_layout(len(chunk)).serialized_size  # a fast length
     assert wire.floor_message_from_cdr(data)[0] == 4_000_000_123
     _assert_same_chunk(wire.floor_chunk_from_cdr(data), chunk)
     msg = conv.floor_chunk_to_msg(chunk)
     msg.points[1].effort = [0.5]
     _assert_same_chunk(wire.floor_chunk_from_cdr(serialize_message(msg)), chunk)
-    # another writer's buffer without rclpy's trailing bytes, or with more of them
+    # the wire form with trailing bytes of another writer (neither of the two fast lengths)
     ours = wire.floor_chunk_to_cdr(chunk)
-    for data in (ours[:-4], ours + bytes(8)):
+    for data in (ours + bytes(4), ours + bytes(8)):
         _assert_same_chunk(wire.floor_chunk_from_cdr(data), _reference_chunk(data))
         _assert_same_chunk(wire.floor_chunk_from_cdr(data), chunk)
 
