@@ -48,7 +48,8 @@ def parameter_table(cls: Any) -> str:
     lines = ["| parameter | type | default | range | description |", "|---|---|---|---|---|"]
     for field in dataclasses.fields(cls):
         hint = hints[field.name]
-        kind = {float: "double", int: "integer", bool: "bool", str: "string"}.get(
+        kind = {float: "double", int: "integer", bool: "bool", str: "string",
+                tuple[int, ...]: "integer array", tuple[float, ...]: "double array"}.get(
             hint, "string array")
         low, high = field.metadata.get("low"), field.metadata.get("high")
         span = f"{_num(low)} .. {_num(high)}" if low is not None and high is not None else "-"
@@ -65,6 +66,10 @@ def all_tables() -> str:
     classes = _classes()
     for name in NODE_PARAMETERS:
         parts += [f"\n### Parameters of `{name}`\n\n", parameter_table(classes[name])]
+    from mreseat_plant.nodes.runtime import SchedulingParameters
+
+    parts += ["\n### Scheduling parameters of every node\n\n",
+              parameter_table(SchedulingParameters)]
     return "".join(parts)
 
 

@@ -13,8 +13,11 @@ Sources (``source``):
     ``rate_hz`` with ``playback_rate``, ``loop``, ``start_offset_s`` and ``scale``.
 
 The samples go out in chunks of ``chunk_size`` points, at most ``lookahead_s`` ahead of the
-plant: of ``/clock`` in lock-step mode, of the wall clock since the first chunk in real-time
-mode. They are therefore never lock-stepped (no hop per simulated step); the plant buffers
+plant: of ``/clock`` in lock-step mode, of the wall clock in real-time mode, which starts when
+the node ``start_on_subscriber`` (default ``plant``) subscribes: not the first subscriber,
+which may be a recorder long before a plant that pre-warms for seconds, by when the chunks
+the plant needs would have left the transient-local history. They are therefore never
+lock-stepped (no hop per simulated step); the plant buffers
 them by time. After the last chunk an empty trajectory (no points) marks the end of the
 record. The whole excitation is computed once at start-up by the library.
 """
@@ -72,6 +75,11 @@ class ExcitationParameters:
         0.2, "How far ahead of the plant the floor is streamed [s]", low=0.001, high=3600.0
     )
     time_mode: str = param("lockstep", "lockstep (paced by /clock) or realtime (wall clock)")
+    start_on_subscriber: str = param(
+        "plant",
+        "Real time: start the wall clock when the node of this name subscribes to "
+        "floor/trajectory ('' = the first subscriber of any name)",
+    )
     diagnostics_period_s: float = param(
         1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
     )
@@ -182,10 +190,19 @@ class ExcitationNode(GraphNode):
         # Start streaming once the plant listens (or at once if the subscriber is remote-late:
         # the topic is transient-local, so a late plant still receives the buffered chunks).
         if self._wall_start is None:
-            if self._pub.get_subscription_count() == 0:
+            if not self._awaited_subscriber_present():
                 return
             self._wall_start = time.monotonic()
         self._publish_until(self._horizon_ns())
+
+    def _awaited_subscriber_present(self) -> bool:
+        if self._pub.get_subscription_count() == 0:
+            return False
+        name = self.params.start_on_subscriber
+        if not name or self.params.time_mode == "lockstep":
+            return True
+        infos = self.get_subscriptions_info_by_topic(self._pub.topic_name)
+        return any(info.node_name == name for info in infos)
 
     def diagnostic_values(self) -> dict[str, float | int | str]:
         values = super().diagnostic_values()

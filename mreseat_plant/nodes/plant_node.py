@@ -24,8 +24,13 @@ Time modes (``time_mode``):
 ``realtime``
     Wall clock at ``rate_hz``: every tick takes the steps that are due (catching up after a
     late tick, counted in ``deadline_misses``) with the latest received current (held when
-    no new one arrived: ``held_currents``). Round-trip latencies state -> current are
-    measured and published in ``/diagnostics`` (p50/p99/max).
+    no new one arrived: ``held_currents``). Two latencies are measured on this node's clock
+    and published in ``/diagnostics`` (p50/p99/max): *sensor-to-command*, from publishing a
+    state to the delivery of the controller's ``coil/current_cmd`` (the plant also reads that
+    topic, as the coil driver does, with ``monitor_command``), and the *round trip* to the
+    measured ``coil/current``. Each message is paired with the oldest unanswered state (the
+    controller answers every state once, in order, on reliable topics), so a reply later
+    than the next tick is still measured, not dropped from the statistics.
 
 The run ends after ``duration_s`` (or the end of the floor record) and the reply to the last
 state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the launch).
@@ -63,6 +68,7 @@ from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import (
     CLOCK,
     COIL_CURRENT,
+    COIL_CURRENT_CMD,
     FLOOR_ACCEL,
     FLOOR_TRAJECTORY,
     HEAD_ACCEL,
@@ -130,6 +136,10 @@ class PlantNodeParameters:
         "thread",
         "Real time: thread (a pacing thread sleeping to absolute deadlines) or timer "
         "(an executor timer; jitters by ~1 ms here)",
+    )
+    monitor_command: bool = param(
+        True,
+        "Real time: also read coil/current_cmd to measure the sensor-to-command latency",
     )
     publish_clock: bool = param(True, "Publish /clock in lock-step mode")
     clock_period_steps: int = param(
@@ -242,6 +252,11 @@ class PlantNode(GraphNode):
         self._connected_s: float | None = None
         self._t0_s = 0.0
         self.latencies_s: deque[float] = deque(maxlen=200_000)
+        self.command_latencies_s: deque[float] = deque(maxlen=200_000)
+        self.unmatched_commands = 0
+        # real time: publish times of states still awaiting their command / measured current
+        self._awaiting_command_s: deque[float] = deque(maxlen=10_000)
+        self._awaiting_reply_s: deque[float] = deque(maxlen=10_000)
         self.lateness_s: deque[float] = deque(maxlen=200_000)
         self._last_floor_sample: Any = None
 
@@ -272,6 +287,11 @@ class PlantNode(GraphNode):
             Float64, COIL_CURRENT.name, self._on_current, qos_profile(COIL_CURRENT),
             raw=True,  # parsed by mreseat_msgs_py.wire
         )
+        if p.monitor_command and p.time_mode == "realtime":
+            self._command_sub = self.create_subscription(
+                Float64, COIL_CURRENT_CMD.name, self._on_command, qos_profile(COIL_CURRENT_CMD),
+                raw=True,
+            )
         self._wall = RosClock(clock_type=ClockType.STEADY_TIME)
         self._watchdog = self.create_timer(0.005, self._on_watchdog, clock=self._wall)
         self._tick_timer: Any = None
@@ -326,6 +346,13 @@ class PlantNode(GraphNode):
         now = time.monotonic()
         self.current_a = value
         self._fresh_current = True
+        if self.params.time_mode == "realtime":
+            if self._awaiting_reply_s:
+                self.latencies_s.append(now - self._awaiting_reply_s.popleft())
+                self.replies += 1
+            else:
+                self.unmatched_replies += 1
+            return
         if self.awaiting:
             self.latencies_s.append(now - self._sent_s)
             self.replies += 1
@@ -336,6 +363,15 @@ class PlantNode(GraphNode):
             # A second reply to one state (a driver publishing at its own rate): it updates
             # the held current only.
             self.unmatched_replies += 1
+
+    def _on_command(self, data: bytes) -> None:
+        """Real time: a command was delivered; time it against the oldest unanswered state."""
+        now = time.monotonic()
+        with self._lock:
+            if self._awaiting_command_s:
+                self.command_latencies_s.append(now - self._awaiting_command_s.popleft())
+            else:
+                self.unmatched_commands += 1
 
     # ------------------------------------------------------------------ stepping
     def _connected(self) -> bool:
@@ -444,6 +480,10 @@ class PlantNode(GraphNode):
         stamp_ns = round(k * 1e9 / self.rate_hz)
         self._sent_s = time.monotonic()
         self.awaiting = True
+        if self.params.time_mode == "realtime":
+            self._awaiting_reply_s.append(self._sent_s)
+            if self.params.monitor_command:
+                self._awaiting_command_s.append(self._sent_s)
         if self._clock_pub is not None and k % self.params.clock_period_steps == 0:
             self._clock_pub.publish(fill_clock_msg(self._clock_msg, stamp_ns))
         # serialized with struct (mreseat_msgs_py.wire): ~2 us instead of ~15 us
@@ -520,25 +560,16 @@ class PlantNode(GraphNode):
             self._pacer.join(timeout=1.0)
 
     def latency_stats(self, last: int | None = None) -> dict[str, float]:
-        """p50/p99/max of the state -> current round trip [s] (NaN before any reply).
+        """p50/p99/max [s] of the state -> current round trip (``latency_*``) and, in real
+        time, of sensor-to-command (``command_latency_*``); NaN before any sample.
 
         ``last`` limits the statistics to the most recent samples (the periodic diagnostics
         use the last 2000, so they cost ~0.1 ms instead of stalling the loop for a sort of
         the whole run).
         """
-        if not self.latencies_s:
-            return {"latency_p50_s": math.nan, "latency_p99_s": math.nan,
-                    "latency_max_s": math.nan}
-        if last is None:
-            lat = np.asarray(self.latencies_s)
-        else:
-            lat = np.asarray([self.latencies_s[i] for i in range(
-                max(0, len(self.latencies_s) - last), len(self.latencies_s))])
-        stats = {
-            "latency_p50_s": float(np.percentile(lat, 50)),
-            "latency_p99_s": float(np.percentile(lat, 99)),
-            "latency_max_s": float(lat.max()),
-        }
+        stats = _percentiles("latency", self.latencies_s, last)
+        if self.params.time_mode == "realtime" and self.params.monitor_command:
+            stats.update(_percentiles("command_latency", self.command_latencies_s, last))
         if self.lateness_s and last is None:
             late = np.asarray(self.lateness_s)
             stats["step_lateness_p99_s"] = float(np.percentile(late, 99))
@@ -555,6 +586,10 @@ class PlantNode(GraphNode):
             "wall_s": wall_s,
             "replies": self.replies,
             "unmatched_replies": self.unmatched_replies,
+            "unmatched_commands": self.unmatched_commands,
+            # real time: states whose measured current / command had not arrived yet
+            "awaiting_replies": len(self._awaiting_reply_s),
+            "awaiting_commands": len(self._awaiting_command_s),
             "late_commands": self.late_commands,
             "held_currents": self.held_currents,
             "deadline_misses": self.deadline_misses,
@@ -572,6 +607,21 @@ class PlantNode(GraphNode):
         return {
             k: v for k, v in self.summary(last=2000).items() if isinstance(v, float | int | str)
         }
+
+
+def _percentiles(name: str, values: deque[float], last: int | None) -> dict[str, float]:
+    """``{name}_p50_s``, ``_p99_s``, ``_max_s`` of ``values`` (its ``last`` newest only)."""
+    if not values:
+        return {f"{name}_p50_s": math.nan, f"{name}_p99_s": math.nan, f"{name}_max_s": math.nan}
+    if last is None:
+        data = np.asarray(values)
+    else:
+        data = np.asarray([values[i] for i in range(max(0, len(values) - last), len(values))])
+    return {
+        f"{name}_p50_s": float(np.percentile(data, 50)),
+        f"{name}_p99_s": float(np.percentile(data, 99)),
+        f"{name}_max_s": float(data.max()),
+    }
 
 
 def create_node(**kwargs: Any) -> PlantNode:

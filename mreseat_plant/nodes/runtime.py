@@ -5,8 +5,10 @@
   instance; its ``__post_init__`` validation turns a bad value into a ``ParameterError`` whose
   message names the value, unit and range.
 - :class:`GraphNode` is the base of the graph's nodes: a ``done`` future (set when the node's
-  job is finished, e.g. the plant reached ``duration_s``), a bad-message counter and periodic
-  ``/diagnostics``.
+  job is finished, e.g. the plant reached ``duration_s``), a bad-message counter, periodic
+  ``/diagnostics`` and the scheduling parameters of :class:`SchedulingParameters`
+  (``cpu_affinity``, ``thread_priority``, ``nice``: the knobs of ros2_control's
+  controller_manager and of ``taskset``/``chrt``/``nice``, for a real-time loop).
 - :func:`spin_nodes` runs nodes on the ``EventsExecutor`` until a stop node is done or
   SIGINT/SIGTERM arrives, drains in-flight messages (so the recorder loses nothing) and closes
   every node; :func:`run_node` is the ``main()`` of a one-node process.
@@ -43,6 +45,8 @@ from mreseat_plant.errors import MreseatError, ParameterError
 
 __all__ = [
     "GraphNode",
+    "SchedulingParameters",
+    "apply_scheduling",
     "declare_parameters",
     "make_executor",
     "param",
@@ -60,6 +64,12 @@ _ROS_TYPES: dict[Any, int] = {
     str: ParameterType.PARAMETER_STRING,
     tuple[str, ...]: ParameterType.PARAMETER_STRING_ARRAY,
     tuple[float, ...]: ParameterType.PARAMETER_DOUBLE_ARRAY,
+    tuple[int, ...]: ParameterType.PARAMETER_INTEGER_ARRAY,
+}
+_ARRAY_TYPES: dict[Any, Any] = {
+    tuple[str, ...]: rclpy.Parameter.Type.STRING_ARRAY,
+    tuple[float, ...]: rclpy.Parameter.Type.DOUBLE_ARRAY,
+    tuple[int, ...]: rclpy.Parameter.Type.INTEGER_ARRAY,
 }
 
 
@@ -115,11 +125,7 @@ def declare_parameters(node: Node, cls: type[T], prefix: str = "") -> T:
         descriptor = _descriptor(name, field, hint)
         try:
             if isinstance(default, tuple) and not default:
-                array_type = (
-                    rclpy.Parameter.Type.STRING_ARRAY
-                    if hint == tuple[str, ...]
-                    else rclpy.Parameter.Type.DOUBLE_ARRAY
-                )
+                array_type = _ARRAY_TYPES[hint]
                 value = node.declare_parameter(name, array_type, descriptor).value
                 value = [] if value is None else value
             else:
@@ -136,6 +142,62 @@ def declare_parameters(node: Node, cls: type[T], prefix: str = "") -> T:
     return cls(**values)
 
 
+@dataclasses.dataclass(frozen=True, slots=True)
+class SchedulingParameters:
+    """OS scheduling of a node's process (every node declares these three).
+
+    They act on every thread of the process, DDS's receive threads included (a loop is only
+    as prompt as the thread that hands it its message), and threads started later inherit
+    them. In one process (``mreseat launch --single-process``) the nodes share the threads,
+    so the last node's non-default values win.
+    """
+
+    cpu_affinity: tuple[int, ...] = param(
+        (), "CPUs this node's process may run on (taskset); [] = unchanged"
+    )
+    thread_priority: int = param(
+        0, "SCHED_FIFO priority of the process's threads (chrt -f; 1..99); 0 = unchanged",
+        low=0, high=99,
+    )
+    nice: int = param(0, "Nice value of the process's threads (0 = unchanged)", low=-20, high=19)
+
+    def __post_init__(self) -> None:
+        cpus = os.cpu_count() or 1
+        bad = [c for c in self.cpu_affinity if not 0 <= c < cpus]
+        if bad:
+            msg = (f"cpu_affinity={list(self.cpu_affinity)!r} names CPU(s) {bad}; expected "
+                   f"ids 0..{cpus - 1} of this machine")
+            raise ParameterError(msg)
+
+
+def _thread_ids() -> list[int]:
+    try:
+        return [int(t) for t in os.listdir("/proc/self/task")]
+    except OSError:  # not Linux: the calling thread only
+        return [0]
+
+
+def apply_scheduling(params: SchedulingParameters) -> list[str]:
+    """Apply ``params`` to every thread of this process; returns what could not be applied.
+
+    A refused setting (no CAP_SYS_NICE for SCHED_FIFO, a CPU outside the cgroup's set) is
+    reported, not raised: the node runs on with the default scheduling and says so.
+    """
+    problems: list[str] = []
+    for tid in _thread_ids():
+        try:
+            if params.cpu_affinity:
+                os.sched_setaffinity(tid, set(params.cpu_affinity))
+            if params.thread_priority > 0:
+                os.sched_setscheduler(tid, os.SCHED_FIFO,
+                                      os.sched_param(params.thread_priority))
+            if params.nice:
+                os.setpriority(os.PRIO_PROCESS, tid, params.nice)
+        except (OSError, AttributeError) as err:  # AttributeError: not Linux
+            problems.append(f"thread {tid}: {err}")
+    return problems
+
+
 class GraphNode(Node):
     """Base of the mreseat nodes: ``done`` future, bad-message counting, diagnostics."""
 
@@ -145,6 +207,17 @@ class GraphNode(Node):
         self.bad_messages = 0
         self.last_receive_s = time.monotonic()
         self._diag_pub: Any = None
+        self.scheduling = declare_parameters(self, SchedulingParameters)
+        self.scheduling_problems: list[str] = []
+        if self.scheduling != SchedulingParameters():
+            self.scheduling_problems = apply_scheduling(self.scheduling)
+            if self.scheduling_problems:
+                self.get_logger().warning(
+                    f"scheduling {self.scheduling} not fully applied (running on with the "
+                    f"default): {self.scheduling_problems[0]}"
+                    + (f" (+{len(self.scheduling_problems) - 1} more)"
+                       if len(self.scheduling_problems) > 1 else "")
+                )
 
     def bad_message(self, topic: str, err: Exception) -> None:
         """Count and log (throttled) a message that could not be used."""
@@ -156,7 +229,10 @@ class GraphNode(Node):
 
     def diagnostic_values(self) -> dict[str, float | int | str]:
         """Counters published in ``/diagnostics``; subclasses extend it."""
-        return {"bad_messages": self.bad_messages}
+        values: dict[str, float | int | str] = {"bad_messages": self.bad_messages}
+        if self.scheduling != SchedulingParameters():
+            values["scheduling_applied"] = "no" if self.scheduling_problems else "yes"
+        return values
 
     def start_diagnostics(self, period_s: float) -> None:
         """Publish ``/diagnostics`` every ``period_s`` seconds of wall time (0 = never)."""

@@ -32,6 +32,7 @@ launch:
 - arg: {name: command_timeout_s, default: "2.0"}
 - arg: {name: prewarm_levels, default: "false", description: "true for real time (see plant.yaml)"}
 - arg: {name: summary_path, default: "", description: "plant writes a JSON run summary here"}
+- arg: {name: scheduling, default: default, description: "default | realtime (SCHED_FIFO loop, niced recorder: config/scheduling_realtime.yaml)"}
 - arg: {name: record, default: "true"}
 - arg: {name: bag_dir, default: bags}
 - arg: {name: bag_name, default: ""}
@@ -43,6 +44,7 @@ launch:
     name: excitation
     param:
     - from: $(var config)/excitation.yaml
+    - from: $(var config)/scheduling_$(var scheduling).yaml
     - {name: source, value: $(var source)}
     - {name: profile, value: $(var profile)}
     - {name: duration_s, value: $(var duration_s)}
@@ -63,6 +65,7 @@ launch:
     on_exit: shutdown
     param:
     - from: $(var config)/plant.yaml
+    - from: $(var config)/scheduling_$(var scheduling).yaml
     - {name: rate_hz, value: $(var rate_hz)}
     - {name: time_mode, value: $(var time_mode)}
     - {name: wait_for_recorder, value: $(var record)}
@@ -79,6 +82,7 @@ launch:
     name: controller
     param:
     - from: $(var config)/controller_psofnn.yaml
+    - from: $(var config)/scheduling_$(var scheduling).yaml
     - {name: controller, value: $(var controller)}
     - {name: options, value: "'$(var controller_options)'"}
     - {name: parameters_file, value: "'$(var parameters_file)'"}
@@ -93,6 +97,7 @@ launch:
     name: coil_driver
     param:
     - from: $(var config)/coil_driver.yaml
+    - from: $(var config)/scheduling_$(var scheduling).yaml
     - {name: model, value: $(var coil_model)}
     - {name: rate_hz, value: $(var rate_hz)}
     remap:
@@ -106,6 +111,7 @@ launch:
     name: recorder
     param:
     - from: $(var config)/recorder.yaml
+    - from: $(var config)/scheduling_$(var scheduling).yaml
     - {name: output_dir, value: $(var bag_dir)}
     - {name: bag_name, value: "'$(var bag_name)'"}
     remap:

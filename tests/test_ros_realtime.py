@@ -1,0 +1,163 @@
+"""Real-time plumbing: scheduling parameters, the excitation's start, the latency pairing.
+
+The timing *quality* (p99, deadline misses) depends on the machine and is measured by
+``bench/bench_graph.py``; these tests check the mechanisms: that the scheduling parameters
+reach every thread of the node's process (read back from the OS), that the real-time floor
+stream waits for the plant and not for the first subscriber, and that the latency series
+are paired state by state (each measured current is caused by its command, so its latency is
+never shorter).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory  # noqa: E402
+
+from mreseat_plant.errors import ParameterError  # noqa: E402
+from tests._ros_harness import ROOT, launch, ros_env  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture
+def context(monkeypatch: pytest.MonkeyPatch) -> Iterator[Any]:
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=random.SystemRandom().randint(1, 200))
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def test_scheduling_parameters_reject_a_cpu_this_machine_lacks() -> None:
+    from mreseat_plant.nodes.runtime import SchedulingParameters
+
+    cpus = os.cpu_count() or 1
+    with pytest.raises(ParameterError, match=rf"cpu_affinity=\[0, {cpus}\] names CPU\(s\) "
+                                             rf"\[{cpus}\]; expected ids 0..{cpus - 1}"):
+        SchedulingParameters(cpu_affinity=(0, cpus))
+
+
+_PROBE = r"""
+import json, os, sys, rclpy
+from mreseat_plant.nodes.coil_driver_node import CoilDriverNode
+rclpy.init(args=sys.argv[1:])
+node = CoilDriverNode()
+tids = [int(t) for t in os.listdir("/proc/self/task")]
+print(json.dumps({
+    "threads": len(tids),
+    "nice": sorted({os.getpriority(os.PRIO_PROCESS, t) for t in tids}),
+    "affinity": sorted({tuple(sorted(os.sched_getaffinity(t))) for t in tids}),
+    "policy": sorted({os.sched_getscheduler(t) for t in tids}),
+    "priority": sorted({os.sched_getparam(t).sched_priority for t in tids}),
+    "problems": node.scheduling_problems,
+    "diag": node.diagnostic_values().get("scheduling_applied"),
+}))
+node.destroy_node()
+rclpy.shutdown()
+"""
+
+
+def _probe(*params: str) -> dict[str, Any]:
+    args = ["--ros-args", *(x for p in params for x in ("-p", p))]
+    out = subprocess.run([sys.executable, "-c", _PROBE, *args], cwd=ROOT, env=ros_env(),
+                         capture_output=True, text=True, timeout=60, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_scheduling_parameters_reach_every_thread_of_the_process() -> None:
+    """nice and affinity on all threads (DDS's included), read back from the OS."""
+    baseline = _probe()
+    assert baseline["threads"] > 1  # rclpy/FastDDS threads exist before the node's own
+    assert baseline["nice"] == [0]
+    assert baseline["diag"] is None
+    cpu = max(os.sched_getaffinity(0))
+    got = _probe("nice:=7", f"cpu_affinity:=[{cpu}]")
+    assert got["problems"] == []
+    assert got["diag"] == "yes"
+    assert got["nice"] == [7]
+    assert got["affinity"] == [[cpu]]
+
+
+def test_fifo_priority_is_applied_or_reported() -> None:
+    """SCHED_FIFO needs CAP_SYS_NICE: applied to every thread, or a reported problem."""
+    got = _probe("thread_priority:=5")
+    if got["problems"]:
+        assert got["diag"] == "no"
+        assert "thread" in got["problems"][0]
+    else:
+        assert got["policy"] == [os.SCHED_FIFO]
+        assert got["priority"] == [5]
+        assert got["diag"] == "yes"
+
+
+def test_realtime_floor_stream_waits_for_the_plant_not_the_first_subscriber(
+        context: Any) -> None:
+    """A recorder that subscribes first must not start the wall clock: by the time a slow
+    plant arrives, the chunks it needs would have left the transient-local history."""
+    from rclpy.experimental import EventsExecutor
+
+    from mreseat_plant.nodes.excitation_node import ExcitationNode
+
+    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    excitation = ExcitationNode(context=context, use_global_arguments=False, cli_args=[
+        "--ros-args", "-p", "time_mode:=realtime", "-p", "duration_s:=2.0",
+        "-p", "diagnostics_period_s:=0.0"])
+    recorder = rclpy.create_node("recorder", context=context)
+    plant = rclpy.create_node("plant", context=context)
+    executor = EventsExecutor(context=context)
+    for node in (excitation, recorder, plant):
+        executor.add_node(node)
+    got: list[int] = []
+    try:
+        recorder.create_subscription(JointTrajectory, "floor/trajectory",
+                                     lambda m: got.append(len(m.points)), qos)
+        deadline = time.monotonic() + 1.5
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.02)
+        assert excitation._wall_start is None
+        assert excitation.chunks == 0
+        assert got == []
+        plant.create_subscription(JointTrajectory, "floor/trajectory", lambda m: None, qos)
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and excitation.chunks == 0:
+            executor.spin_once(timeout_sec=0.02)
+        assert excitation._wall_start is not None
+        assert excitation.chunks >= 1  # lookahead_s = 0.2 s of 50-sample chunks at once
+    finally:
+        executor.shutdown()
+        for node in (excitation, recorder, plant):
+            node.destroy_node()
+
+
+def test_realtime_latencies_are_paired_state_by_state(tmp_path: Path) -> None:
+    """Every state is answered once, in order: no reply or command is unmatched, none is
+    dropped from the statistics, and a measured current never comes before its command."""
+    result, err = launch("scenario.launch.yaml", {
+        "controller": "skyhook", "duration_s": 2.0, "time_mode": "realtime", "record": "true",
+        "bag_dir": tmp_path, "bag_name": "rt", "summary_path": tmp_path / "s.json",
+    }, ros_env(), timeout_s=120.0)
+    assert result["returncode"] == 0, err[-3000:]
+    s = json.loads((tmp_path / "s.json").read_text())
+    assert s["steps"] == 2000
+    assert s["unmatched_replies"] == 0
+    assert s["unmatched_commands"] == 0
+    # the last replies may still be in flight when the run ends: every state is accounted for
+    assert s["replies"] + s["awaiting_replies"] == s["steps"]
+    assert s["awaiting_commands"] <= s["awaiting_replies"]
+    for q in ("p50", "p99", "max"):
+        assert 0.0 < s[f"command_latency_{q}_s"] <= s[f"latency_{q}_s"]
