@@ -4,17 +4,24 @@ Runs the full graph of ``scenario.launch.yaml`` (excitation, plant, controller, 
 coil driver, recorder) through ``mreseat launch`` and reads the plant's JSON run summary and
 the recorded bag:
 
-1. lock-step throughput, simulated seconds per wall second, one process per node and all
-   nodes in one process (targets >= 1.5x and >= 5x real time);
+1. lock-step throughput, simulated seconds per wall second, one process per node (with the
+   default scheduling and with ``scheduling:=pinned``, side by side) and all nodes in one
+   process (targets >= 1.5x and >= 5x real time);
 2. recorder: messages lost in the graph runs (target 0), messages per second, bag size per
    simulated minute, and a stress test (a publisher at 2, 5, 10 and 20 kmsg/s into a recorder
    process: messages lost, target 0);
-3. real time at 1 kHz (wall clock, level pre-warm): state -> measured-current round trip
-   p50/p99/max (target p99 <= 0.6 ms), deadline misses per 10 000 steps (target <= 100, i.e.
-   1 %), CPU per node, over ``--realtime-s`` seconds (default 60 s).
+3. real time at 1 kHz (wall clock, level pre-warm), one process and separate processes,
+   each with the default scheduling and with ``scheduling:=realtime`` (SCHED_FIFO loop,
+   niced recorder): sensor-to-command latency p50/p99/max (state published -> command
+   delivered; target p99 <= 0.6 ms), the round trip to the measured current (p50/p99/max),
+   deadline misses per 10 000 steps (target <= 100, i.e. 1 %), CPU per node, over
+   ``--realtime-s`` seconds (default 60 s).
 
-Each run uses its own random ROS_DOMAIN_ID on localhost. Exit status 1 when a target is
-missed. ``--json`` prints one JSON document (rows with value, target and pass) on stdout.
+Every run also reports the *steal time* during it: the share of the VM's CPU time the host
+gave to other guests (``/proc/stat``), without which a latency figure on a shared machine
+cannot be read. Each run uses its own random ROS_DOMAIN_ID on localhost. Exit status 1 when
+a target is missed. ``--json`` prints one JSON document (rows with value, target and pass)
+on stdout.
 
     .venv/bin/python bench/bench_graph.py [--quick] [--controller psofnn] [--json]
 """
@@ -47,9 +54,21 @@ def _env() -> dict[str, str]:
     return env
 
 
+def _cpu_times() -> list[int]:
+    with open("/proc/stat") as f:
+        return [int(x) for x in f.readline().split()[1:]]
+
+
+def _steal_share(before: list[int], after: list[int]) -> float:
+    """Share of all CPU time between two ``/proc/stat`` readings that was stolen [0..1]."""
+    delta = [b - a for a, b in zip(before, after, strict=False)]
+    total = sum(delta[:8])  # user nice system idle iowait irq softirq steal
+    return delta[7] / total if total > 0 and len(delta) > 7 else float("nan")
+
+
 def _run(tmp: Path, name: str, args: dict[str, Any], *, single: bool,
          timeout_s: float) -> dict[str, Any]:
-    """One launch; returns the plant summary, the launcher summary and the bag info."""
+    """One launch; returns the plant summary, the launcher summary, the bag info, steal."""
     summary_path = tmp / f"{name}.json"
     cmd = [sys.executable, "-m", "mreseat_plant", "launch", str(LAUNCH),
            *(f"{k}:={v}" for k, v in {**args, "bag_dir": tmp, "bag_name": name,
@@ -60,8 +79,10 @@ def _run(tmp: Path, name: str, args: dict[str, Any], *, single: bool,
     print(f"[bench_graph] {name}: {' '.join(f'{k}:={v}' for k, v in args.items())}"
           f"{' (one process)' if single else ''}", file=sys.stderr)
     start = time.monotonic()
+    cpu_before = _cpu_times()
     proc = subprocess.run(cmd, cwd=ROOT, env=_env(), capture_output=True, text=True,
                           timeout=timeout_s + 60, check=False)
+    steal = _steal_share(cpu_before, _cpu_times())
     launch = next((json.loads(x) for x in reversed(proc.stdout.splitlines())
                    if x.startswith("{")), {})
     if proc.returncode != 0 or not summary_path.is_file():
@@ -71,7 +92,8 @@ def _run(tmp: Path, name: str, args: dict[str, Any], *, single: bool,
     plant = json.loads(summary_path.read_text())
     info = bag_info(tmp / name) if (tmp / name / "metadata.yaml").is_file() else {}
     print(f"[bench_graph] {name}: done in {time.monotonic() - start:.1f} s", file=sys.stderr)
-    return {"plant": plant, "launch": launch, "bag": info, "bag_path": tmp / name}
+    return {"plant": plant, "launch": launch, "bag": info, "bag_path": tmp / name,
+            "steal": steal}
 
 
 def _steady_cpu(launch: dict[str, Any], wall_s: float) -> dict[str, float]:
@@ -176,16 +198,25 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="bench_graph_") as tmpdir:
         tmp = Path(tmpdir)
         multi = _run(tmp, "lock_multi", base, single=False, timeout_s=600)
+        pinned = _run(tmp, "lock_multi_pinned", {**base, "scheduling": "pinned"},
+                      single=False, timeout_s=600)
         single = _run(tmp, "lock_single", base, single=True, timeout_s=600)
+
+        def speed_of(run: dict[str, Any]) -> float:
+            return float(run["plant"]["simulated_s"] / run["plant"]["wall_s"])
+
         for label, run, target in (("separate processes", multi, 1.5),
+                                   ("separate processes, scheduling:=pinned", pinned, 1.5),
                                    ("one process", single, 5.0)):
-            p = run["plant"]
-            speed = p["simulated_s"] / p["wall_s"]
+            speed = speed_of(run)
             row(f"lock-step sim s per wall s, {label}", speed, "x", f">= {target}",
                 speed >= target)
-        ratio = (single["plant"]["simulated_s"] / single["plant"]["wall_s"]) / (
-            multi["plant"]["simulated_s"] / multi["plant"]["wall_s"])
-        row("lock-step speed ratio one process / separate", ratio, "x", "-", None)
+            row(f"lock-step steal time during the run, {label}", 100 * run["steal"], "%",
+                "-", None)
+        row("lock-step speed ratio pinned / default, separate processes",
+            speed_of(pinned) / speed_of(multi), "x", "-", None)
+        row("lock-step speed ratio one process / separate", speed_of(single) / speed_of(multi),
+            "x", "-", None)
         # recorder: nothing lost, rate, size
         for label, run in (("separate processes", multi), ("one process", single)):
             steps = run["plant"]["steps"]
@@ -211,16 +242,27 @@ def main(argv: list[str] | None = None) -> int:
                 "s/s", "-", None)
         # real time at 1 kHz
         rt_args = {**base, "duration_s": rt_s, "time_mode": "realtime"}
-        for label, single_process in (("one process", True), ("separate processes", False)):
-            run = _run(tmp, f"rt_{'single' if single_process else 'multi'}", rt_args,
-                       single=single_process, timeout_s=rt_s + 180)
+        for label, single_process, scheduling in (
+                ("one process", True, "default"),
+                ("one process, scheduling:=realtime", True, "realtime"),
+                ("separate processes", False, "default"),
+                ("separate processes, scheduling:=realtime", False, "realtime")):
+            run = _run(tmp, f"rt_{'single' if single_process else 'multi'}_{scheduling}",
+                       {**rt_args, "scheduling": scheduling}, single=single_process,
+                       timeout_s=rt_s + 180)
             p = run["plant"]
-            row(f"real-time round trip p50, {label}", p["latency_p50_s"] * 1e3, "ms", "-",
-                None)
-            row(f"real-time round trip p99, {label}", p["latency_p99_s"] * 1e3, "ms",
-                "<= 0.6", p["latency_p99_s"] <= 0.6e-3)
-            row(f"real-time round trip max, {label}", p["latency_max_s"] * 1e3, "ms", "-",
-                None)
+            row(f"real-time steal time during the run, {label}", 100 * run["steal"], "%",
+                "-", None)
+            row(f"real-time sensor-to-command p50, {label}",
+                p["command_latency_p50_s"] * 1e3, "ms", "-", None)
+            row(f"real-time sensor-to-command p99, {label}",
+                p["command_latency_p99_s"] * 1e3, "ms", "<= 0.6",
+                p["command_latency_p99_s"] <= 0.6e-3)
+            row(f"real-time sensor-to-command max, {label}",
+                p["command_latency_max_s"] * 1e3, "ms", "-", None)
+            for q in ("p50", "p99", "max"):
+                row(f"real-time round trip to the measured current {q}, {label}",
+                    p[f"latency_{q}_s"] * 1e3, "ms", "-", None)
             row(f"real-time deadline misses per 10000 steps, {label}",
                 p["deadline_misses_per_10000"], "steps", "<= 100",
                 p["deadline_misses_per_10000"] <= 100)

@@ -209,6 +209,14 @@ class GraphNode(Node):
         self._diag_pub: Any = None
         self.scheduling = declare_parameters(self, SchedulingParameters)
         self.scheduling_problems: list[str] = []
+        if self.scheduling.thread_priority > 0 and len(self.scheduling.cpu_affinity) == 1:
+            # seen here: three SCHED_FIFO processes pinned to one CPU stalled a lock-step
+            # graph (FIFO threads of equal priority do not share a CPU by time slices)
+            self.get_logger().warning(
+                f"thread_priority={self.scheduling.thread_priority} with cpu_affinity="
+                f"{list(self.scheduling.cpu_affinity)}: SCHED_FIFO processes that share one "
+                "CPU can starve each other; give the loop's processes a CPU each or no FIFO"
+            )
         if self.scheduling != SchedulingParameters():
             self.scheduling_problems = apply_scheduling(self.scheduling)
             if self.scheduling_problems:
