@@ -65,7 +65,9 @@ def bag_write_function(writer: Any) -> Any:
     stats = storage.channel_stats
     pack = _MCAP_MESSAGE.pack
     fixed = _MCAP_MESSAGE_FIXED
-    close_chunk = storage.close_chunk
+
+    def close_chunk() -> None:
+        _close_chunk(storage)
 
     def write(connection: Any, log_ns: int, data: bytes | memoryview) -> None:
         # rosbags.rosbag2.storage_mcap.McapWriter.write, same fields in the same order
@@ -94,6 +96,49 @@ def bag_write_function(writer: Any) -> Any:
             writer.max_timestamp = log_ns
 
     return write
+
+
+def _close_chunk(storage: Any) -> None:
+    """``McapWriter.close_chunk`` of rosbags 0.11 for an uncompressed chunk, same bytes.
+
+    rosbags writes the message index with two ``int.to_bytes`` calls per message: ~4-5 ms
+    for a 1 MiB chunk of our small messages, a stall of the loop in a one-process graph
+    every ~1.3 s. Here each index is one ``struct.pack`` (~0.1 ms).
+    """
+    from collections import defaultdict
+    from io import BytesIO
+
+    from rosbags.rosbag2.storage_mcap import PendingChunk
+
+    chunk = storage.chunk
+    size = chunk.bio.tell()
+    compression = storage.compression.encode()
+    compressed = storage.compressor(chunk.bio.getvalue())
+    head = (struct.pack("<QQQI", chunk.message_start_time, chunk.message_end_time, size, 0)
+            + struct.pack("<I", len(compression)) + compression
+            + struct.pack("<Q", len(compressed)))
+    bio = storage.bio
+    chunk_start = bio.tell()
+    bio.write(struct.pack("<BQ", 0x06, len(head) + len(compressed)))
+    bio.write(head)
+    bio.write(compressed)
+    chunk_end = bio.tell()
+    offsets: list[tuple[int, int]] = []
+    for cid, msgs in chunk.msgs.items():
+        offsets.append((cid, bio.tell()))
+        flat = [v for entry in msgs for v in entry]
+        body = struct.pack(f"<HI{len(flat)}Q", cid, len(msgs) * 16, *flat)
+        bio.write(struct.pack("<BQ", 0x07, len(body)))
+        bio.write(body)
+    index = [struct.pack("<QQQQI", chunk.message_start_time, chunk.message_end_time,
+                         chunk_start, chunk_end - chunk_start, len(offsets) * 10)]
+    index += [struct.pack("<HQ", cid, offset) for cid, offset in offsets]
+    index.append(struct.pack("<QI", bio.tell() - chunk_end, len(compression)) + compression
+                 + struct.pack("<QQ", len(compressed), size))
+    rec = BytesIO()
+    rec.write(b"".join(index))
+    storage.chunks.append(rec)
+    storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
 
 
 def stamp_offset(msg_type: str) -> int | None:
