@@ -11,6 +11,12 @@ record, returns a function of the nine :class:`Measurement` fields (in field ord
 the simulation then calls once per sample, in order, instead of building a
 ``Measurement`` and calling ``step``. It must return exactly what ``step`` would; ``step``
 stays the interface (and the reference the fast path is tested against).
+
+Optional real-time hook (:class:`SplitStepController`): ``command(measurement, dt_s)``
+returns the command and ``finish_step()`` then does the bookkeeping that only the *next*
+command depends on (PSO-FNN's online learning and frequency estimate). ``step`` equals the
+two in sequence, to the last bit; the controller node publishes in between, so the
+bookkeeping is off the sensor-to-command path.
 """
 
 from __future__ import annotations
@@ -23,7 +29,8 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-__all__ = ["Controller", "Measurement", "OfflineStepController", "StepValues"]
+__all__ = ["Controller", "Measurement", "OfflineStepController", "SplitStepController",
+           "StepValues"]
 
 StepValues = Callable[[float, float, float, float, float, float, float, float, float], float]
 """``f(time_s, head_accel, seat_accel, floor_accel, seat_velocity, floor_velocity,
@@ -64,6 +71,19 @@ class Controller(Protocol):
 
     def step(self, measurement: Measurement, dt_s: float) -> float:
         """Return the coil current command [A] for the next control interval ``dt_s`` [s]."""
+        ...
+
+
+@runtime_checkable
+class SplitStepController(Protocol):
+    """A controller whose step splits into the command and the work after it."""
+
+    def command(self, measurement: Measurement, dt_s: float) -> float:
+        """The coil current command [A] ``step`` would return (first half of ``step``)."""
+        ...
+
+    def finish_step(self) -> None:
+        """The rest of ``step`` (after :meth:`command`; a no-op when called twice)."""
         ...
 
 

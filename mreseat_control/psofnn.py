@@ -224,6 +224,8 @@ class PsoFnnController:
         # reset_weights or a new FNN replaces that list).
         self._fast: Callable[[float, float, float | None], float] | None = None
         self._fast_weights: list[float] | None = None
+        # command() -> finish_step(): (floor acceleration [m/s^2], dt_s [s], O^5 [A])
+        self._pending: tuple[float, float, float] | None = None
 
     @property
     def desired_current_a(self) -> float | None:
@@ -236,6 +238,41 @@ class PsoFnnController:
         self.estimator.reset()
         self._freq_seen = None
         self._desired_a = None
+        self._pending = None
+
+    def command(self, measurement: Measurement, dt_s: float) -> float:
+        """The command of :meth:`step` [A], before its learning (:meth:`finish_step`).
+
+        ``O^5`` by :meth:`MamdaniFnn.raw_output` (the reference path, which keeps ``O^4``
+        for the later :meth:`MamdaniFnn.learn`); the frequency estimate and the weight
+        update, which only the next command depends on, wait for :meth:`finish_step`.
+        ``command`` + ``finish_step`` equal :meth:`step` to the last bit
+        (``tests/test_psofnn.py``): the controller node publishes in between, keeping the
+        estimator's periodic spectrum refresh (~50-250 us every 50 steps) off the
+        sensor-to-command path.
+        """
+        self.finish_step()
+        o5 = self.fnn.raw_output(float(measurement.head_accel_m_per_s2),
+                                 float(measurement.relative_velocity_m_per_s))
+        self._pending = (measurement.floor_accel_m_per_s2, dt_s, o5)
+        return 0.0 if o5 < 0.0 else (2.0 if o5 > 2.0 else o5)
+
+    def finish_step(self) -> None:
+        """The online learning of the step :meth:`command` began (Eqs. 5-27/5-28)."""
+        pending = self._pending
+        if pending is None:
+            return
+        self._pending = None
+        if not self.learning:
+            return
+        floor_accel, dt_s, o5 = pending
+        f = self.estimator.update(floor_accel, dt_s)
+        if f is None:
+            return
+        if f != self._freq_seen:
+            self._freq_seen = f
+            self._desired_a = float(self.best_current_map.current_a(f))  # type: ignore[attr-defined]
+        self.fnn.learn(self._desired_a, o5, self.params.learning_rate)
 
     def step(self, measurement: Measurement, dt_s: float) -> float:
         """FNN command [A] for this step, then one back-propagation update.
@@ -245,6 +282,7 @@ class PsoFnnController:
         (``tests/test_psofnn.py::test_step_equals_reference_raw_output_and_learn``), at
         about half the cost per step (the ROS controller node calls this every state).
         """
+        self.finish_step()
         fast = self._fast
         if fast is None or self._fast_weights is not self.fnn.weights:
             fast = self._fast = self.fnn.fast_raw_learn(self.params.learning_rate)

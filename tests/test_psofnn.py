@@ -159,3 +159,43 @@ def test_step_equals_reference_raw_output_and_learn(learning: bool) -> None:
     moved = fast.fnn.weights != list(params.fnn.output_weights)
     assert moved is learning  # learning really ran (or really did not)
     assert len(set(got)) > 100  # a non-trivial command sequence
+
+
+@pytest.mark.parametrize("learning", [True, False])
+def test_split_command_then_finish_step_equals_step(learning: bool) -> None:
+    """command() + finish_step() (what the controller node runs around its publish) equal
+    step() to the last bit: every command, the final weights, the desired current; also
+    when finish_step is skipped (the next command finishes the pending step first) and
+    across reset()."""
+    import numpy as np
+
+    from mreseat_control.base import SplitStepController
+    from mreseat_plant.excitation.profiles import make_excitation
+
+    dt = 1e-3
+    floor = make_excitation("bell412-noise", 2.0, 1000.0, 5).accel_m_per_s2.tolist()
+    rng = np.random.default_rng(9)
+    params = PsoFnnParameters()
+    a4 = rng.normal(0.0, 0.5 * params.fnn.alpha_m_per_s2, len(floor)).tolist()
+    vr = rng.normal(0.0, 0.5 * params.fnn.beta_m_per_s, len(floor)).tolist()
+    a4[300] = 1e6  # memberships underflow
+    whole = PsoFnnController(params, learning=learning)
+    split = PsoFnnController(params, whole.best_current_map, learning=learning)
+    assert isinstance(split, SplitStepController)
+    whole.prewarm(dt)
+    for run in range(2):
+        whole.reset()
+        split.reset()
+        got, want = [], []
+        for i, (a0, a, v) in enumerate(zip(floor, a4, vr, strict=True)):
+            m = meas(i * dt, a0, a, v)
+            want.append(whole.step(m, dt))
+            got.append(split.command(m, dt))
+            if i % 11:  # every 11th step the next command() finishes it instead
+                split.finish_step()
+                split.finish_step()  # a second call is a no-op
+        split.finish_step()
+        assert got == want, f"run {run}"
+        assert split.fnn.weights == whole.fnn.weights
+        assert split.desired_current_a == whole.desired_current_a
+    assert (split.fnn.weights != list(params.fnn.output_weights)) is learning

@@ -2,7 +2,10 @@
 
 A thin shell around :func:`mreseat_control.registry.make_controller`: every state message is
 converted to a :class:`~mreseat_control.base.Measurement`, handed to the controller's
-``step(measurement, dt_s)`` and the returned current is published. The command is limited to
+``step(measurement, dt_s)`` and the returned current is published. A controller with the
+split step (:class:`~mreseat_control.base.SplitStepController`, PSO-FNN) gives its command
+first and finishes the step (online learning) after the publish, off the
+sensor-to-command path; the results are the same to the last bit. The command is limited to
 ``0 .. max_current_a`` (the coil's safe range; a controller returning more, or a non-finite
 value, is clamped / replaced by 0 A and counted). A malformed state message is counted, logged
 and skipped: the node never crashes on input.
@@ -23,7 +26,7 @@ import yaml
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
-from mreseat_control.base import Controller
+from mreseat_control.base import Controller, SplitStepController
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import COIL_CURRENT_CMD, SUSPENSION_STATE
 from mreseat_msgs_py.wire import current_to_cdr, measurement_from_state_cdr
@@ -113,7 +116,9 @@ class ControllerNode(GraphNode):
         self._rate_hz = self.params.rate_hz
         self._dt_s = self.params.dt_s
         self._max_current_a = self.params.max_current_a
-        self._step = self.controller.step
+        split = isinstance(self.controller, SplitStepController)
+        self._step = self.controller.command if split else self.controller.step  # type: ignore[attr-defined]
+        self._finish_step = self.controller.finish_step if split else None  # type: ignore[attr-defined]
         self.commands = 0
         self.clamped_commands = 0
         self._pub = self.create_publisher(
@@ -139,6 +144,8 @@ class ControllerNode(GraphNode):
             self.clamped_commands += 1
         self._pub.publish(current_to_cdr(limited))
         self.commands += 1
+        if self._finish_step is not None:
+            self._finish_step()
 
     def diagnostic_values(self) -> dict[str, float | int | str]:
         values = super().diagnostic_values()

@@ -24,6 +24,7 @@ launch:
 - arg: {name: parameters_file, default: "", description: "trained PSO-FNN JSON ('' = packaged)"}
 - arg: {name: rate_hz, default: "1000.0"}
 - arg: {name: time_mode, default: lockstep, description: "lockstep | realtime"}
+- arg: {name: realtime_pacing, default: thread, description: "real time: thread | timer (plant.yaml)"}
 - arg: {name: use_sim_coil, default: "true", description: "false = a real coil driver"}
 - arg: {name: coil_model, default: ideal, description: "simulated coil: ideal | lag"}
 - arg: {name: coil_command_topic, default: coil/current_cmd}
@@ -68,6 +69,7 @@ launch:
     - from: $(var config)/scheduling_$(var scheduling).yaml
     - {name: rate_hz, value: $(var rate_hz)}
     - {name: time_mode, value: $(var time_mode)}
+    - {name: realtime_pacing, value: $(var realtime_pacing)}
     - {name: wait_for_recorder, value: $(var record)}
     - {name: publish_sensor_topics, value: $(var publish_sensor_topics)}
     - {name: command_timeout_s, value: $(var command_timeout_s)}
