@@ -36,7 +36,12 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 from typing import IO, Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from bench.machine import cpu_times, steal_share
 
 CONNECT_S = 30.0
 SETTLE_S = 1.5
@@ -119,18 +124,6 @@ def _worker(specs: list[str], want: int, n: int) -> int:
     return 0
 
 
-def _cpu_times() -> list[int]:
-    with open("/proc/stat") as f:
-        return [int(x) for x in f.readline().split()[1:]]
-
-
-def _steal_share(before: list[int], after: list[int]) -> float:
-    """Share of all CPU time between two ``/proc/stat`` readings that was stolen [0..1]."""
-    delta = [b - a for a, b in zip(before, after, strict=False)]
-    total = sum(delta[:8])  # user nice system idle iowait irq softirq steal
-    return delta[7] / total if total > 0 and len(delta) > 7 else float("nan")
-
-
 def _stop_all(procs: list[subprocess.Popen[str]]) -> None:
     """SIGINT, then SIGTERM, then SIGKILL to every process group still alive; reap them."""
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)  # a 2nd Ctrl-C must not skip this
@@ -186,13 +179,13 @@ def _case(name: str, procs_specs: list[list[str]], want: int, n: int) -> dict[st
             next_line(deadline, f"endpoints not matched within {CONNECT_S:g} s "
                                 f"({k} of {len(procs)} processes ready)")
         time.sleep(SETTLE_S)
-        before = _cpu_times()
+        before = cpu_times()
         assert procs[0].stdin is not None  # the driver is the first node of process 0
         procs[0].stdin.write("go\n")
         procs[0].stdin.flush()
         result = json.loads(next_line(time.monotonic() + 30.0 + 0.01 * n,
                                       f"{n} round trips not done in {30 + 0.01 * n:g} s"))
-        return {**result, "steal_pct": 100 * _steal_share(before, _cpu_times())}
+        return {**result, "steal_pct": 100 * steal_share(before, cpu_times())}
     finally:
         _stop_all(procs)
 

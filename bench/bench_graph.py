@@ -42,6 +42,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bench.machine import cpu_times, steal_share  # noqa: E402
 from mreseat_plant.bags import bag_info  # noqa: E402
 
 LAUNCH = ROOT / "ros_ws" / "src" / "mreseat" / "launch" / "scenario.launch.yaml"
@@ -52,18 +53,6 @@ def _env() -> dict[str, str]:
     env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 200))
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     return env
-
-
-def _cpu_times() -> list[int]:
-    with open("/proc/stat") as f:
-        return [int(x) for x in f.readline().split()[1:]]
-
-
-def _steal_share(before: list[int], after: list[int]) -> float:
-    """Share of all CPU time between two ``/proc/stat`` readings that was stolen [0..1]."""
-    delta = [b - a for a, b in zip(before, after, strict=False)]
-    total = sum(delta[:8])  # user nice system idle iowait irq softirq steal
-    return delta[7] / total if total > 0 and len(delta) > 7 else float("nan")
 
 
 def _run(tmp: Path, name: str, args: dict[str, Any], *, single: bool,
@@ -79,10 +68,10 @@ def _run(tmp: Path, name: str, args: dict[str, Any], *, single: bool,
     print(f"[bench_graph] {name}: {' '.join(f'{k}:={v}' for k, v in args.items())}"
           f"{' (one process)' if single else ''}", file=sys.stderr)
     start = time.monotonic()
-    cpu_before = _cpu_times()
+    cpu_before = cpu_times()
     proc = subprocess.run(cmd, cwd=ROOT, env=_env(), capture_output=True, text=True,
                           timeout=timeout_s + 60, check=False)
-    steal = _steal_share(cpu_before, _cpu_times())
+    steal = steal_share(cpu_before, cpu_times())
     launch = next((json.loads(x) for x in reversed(proc.stdout.splitlines())
                    if x.startswith("{")), {})
     if proc.returncode != 0 or not summary_path.is_file():

@@ -124,6 +124,21 @@ def _reference_step(ctrl: PsoFnnController, m: Measurement, dt_s: float) -> floa
     return min(max(o5, 0.0), 2.0)
 
 
+def _loop_inputs(params: PsoFnnParameters, *, floor_seed: int, seed: int
+                 ) -> tuple[list[float], list[float], list[float]]:
+    """2 s of Bell-412 + noise floor acceleration and random FNN inputs (a4, v_r) around
+    the trained scaling factors: what a closed loop feeds the controller, without a plant."""
+    import numpy as np
+
+    from mreseat_plant.excitation.profiles import make_excitation
+
+    floor = make_excitation("bell412-noise", 2.0, 1000.0, floor_seed).accel_m_per_s2.tolist()
+    rng = np.random.default_rng(seed)
+    a4 = rng.normal(0.0, 0.5 * params.fnn.alpha_m_per_s2, len(floor)).tolist()
+    vr = rng.normal(0.0, 0.5 * params.fnn.beta_m_per_s, len(floor)).tolist()
+    return floor, a4, vr
+
+
 @pytest.mark.parametrize("learning", [True, False])
 def test_step_equals_reference_raw_output_and_learn(learning: bool) -> None:
     """step() (fast kernels, prewarmed estimator) == raw_output + learn, to the last bit:
@@ -131,14 +146,9 @@ def test_step_equals_reference_raw_output_and_learn(learning: bool) -> None:
     replaces the weight list the kernels update, and for far-out and numpy inputs."""
     import numpy as np
 
-    from mreseat_plant.excitation.profiles import make_excitation
-
     dt = 1e-3
-    floor = make_excitation("bell412-noise", 2.0, 1000.0, 3).accel_m_per_s2.tolist()
-    rng = np.random.default_rng(7)
     params = PsoFnnParameters()
-    a4 = rng.normal(0.0, 0.5 * params.fnn.alpha_m_per_s2, len(floor)).tolist()
-    vr = rng.normal(0.0, 0.5 * params.fnn.beta_m_per_s, len(floor)).tolist()
+    floor, a4, vr = _loop_inputs(params, floor_seed=3, seed=7)
     a4[500] = 1e6  # memberships underflow: the reference fallback inside step()
     vr[700] = -40.0
     fast = PsoFnnController(params, learning=learning)
@@ -167,17 +177,11 @@ def test_split_command_then_finish_step_equals_step(learning: bool) -> None:
     step() to the last bit: every command, the final weights, the desired current; also
     when finish_step is skipped (the next command finishes the pending step first) and
     across reset()."""
-    import numpy as np
-
     from mreseat_control.base import SplitStepController
-    from mreseat_plant.excitation.profiles import make_excitation
 
     dt = 1e-3
-    floor = make_excitation("bell412-noise", 2.0, 1000.0, 5).accel_m_per_s2.tolist()
-    rng = np.random.default_rng(9)
     params = PsoFnnParameters()
-    a4 = rng.normal(0.0, 0.5 * params.fnn.alpha_m_per_s2, len(floor)).tolist()
-    vr = rng.normal(0.0, 0.5 * params.fnn.beta_m_per_s, len(floor)).tolist()
+    floor, a4, vr = _loop_inputs(params, floor_seed=5, seed=9)
     a4[300] = 1e6  # memberships underflow
     whole = PsoFnnController(params, learning=learning)
     split = PsoFnnController(params, whole.best_current_map, learning=learning)

@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import random
 import time
-from collections.abc import Iterator
 from typing import Any
 
 import pytest
@@ -30,15 +29,6 @@ from mreseat_msgs_py.conversions import (  # noqa: E402
 from mreseat_plant.errors import ParameterError  # noqa: E402
 
 pytestmark = pytest.mark.ros
-
-
-@pytest.fixture
-def context(monkeypatch: pytest.MonkeyPatch) -> Iterator[Any]:
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=random.SystemRandom().randint(1, 200))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def _spin_until(executor: Any, predicate: Any, timeout_s: float) -> bool:

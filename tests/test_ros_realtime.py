@@ -12,11 +12,9 @@ from __future__ import annotations
 
 import json
 import os
-import random
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -31,15 +29,6 @@ from mreseat_plant.errors import ParameterError  # noqa: E402
 from tests._ros_harness import ROOT, launch, ros_env  # noqa: E402
 
 pytestmark = pytest.mark.ros
-
-
-@pytest.fixture
-def context(monkeypatch: pytest.MonkeyPatch) -> Iterator[Any]:
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=random.SystemRandom().randint(1, 200))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def test_scheduling_parameters_reject_a_cpu_this_machine_lacks() -> None:
