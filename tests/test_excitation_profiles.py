@@ -118,3 +118,26 @@ def test_make_excitation_names_and_errors() -> None:
         make_excitation("bell412", -1.0)
     with pytest.raises(ParameterError, match=r"f_stop_hz=600\.0"):
         sweep(1.0, 1000.0, f_stop_hz=600.0)
+
+
+def test_floor_sample_accepts_finite_numbers_and_names_a_bad_value() -> None:
+    """The validation (its fast path for plain floats included) accepts any finite real
+    number, ints and numpy floats too, and rejects non-finite or non-numeric values."""
+    import math
+
+    import numpy as np
+    import pytest
+
+    from mreseat_plant.errors import ParameterError
+    from mreseat_plant.excitation.profiles import FloorSample
+
+    for good in ((0.0, 1e-3, -2.0, 9.81), (1, 0, 0, 0), (np.float64(0.5), 0.0, 0.0, 0.0)):
+        sample = FloorSample(*good)
+        assert sample.time_s == good[0]
+    for field, bad in (("time_s", math.inf), ("displacement_m", math.nan),
+                       ("velocity_m_per_s", -math.inf), ("accel_m_per_s2", "1.0"),
+                       ("accel_m_per_s2", None), ("displacement_m", np.float64("nan"))):
+        values = {"time_s": 0.0, "displacement_m": 0.0, "velocity_m_per_s": 0.0,
+                  "accel_m_per_s2": 0.0, field: bad}
+        with pytest.raises(ParameterError, match=rf"FloorSample\.{field}=.* is not a finite"):
+            FloorSample(**values)

@@ -110,6 +110,11 @@ class FloorSample:
     accel_m_per_s2: float
 
     def __post_init__(self) -> None:
+        t, x, v, a = self.time_s, self.displacement_m, self.velocity_m_per_s, self.accel_m_per_s2
+        isfinite = math.isfinite
+        if (type(t) is float and type(x) is float and type(v) is float and type(a) is float
+                and isfinite(t) and isfinite(x) and isfinite(v) and isfinite(a)):
+            return  # the common case, checked in ~1 us (the plant node builds one per step)
         for name in ("time_s", "displacement_m", "velocity_m_per_s", "accel_m_per_s2"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
