@@ -263,16 +263,23 @@ class PsoFnnController:
         if pending is None:
             return
         self._pending = None
-        if not self.learning:
-            return
         floor_accel, dt_s, o5 = pending
-        f = self.estimator.update(floor_accel, dt_s)
+        desired = self._desired_after(floor_accel, dt_s)
+        if desired is not None:
+            self.fnn.learn(desired, o5, self.params.learning_rate)
+
+    def _desired_after(self, floor_accel_m_per_s2: float, dt_s: float) -> float | None:
+        """Desired current ``d`` [A] after the estimator took this floor sample (Eq. 5-27);
+        None while it has no frequency, or without learning."""
+        if not self.learning:
+            return None
+        f = self.estimator.update(floor_accel_m_per_s2, dt_s)
         if f is None:
-            return
+            return None
         if f != self._freq_seen:
             self._freq_seen = f
             self._desired_a = float(self.best_current_map.current_a(f))  # type: ignore[attr-defined]
-        self.fnn.learn(self._desired_a, o5, self.params.learning_rate)
+        return self._desired_a
 
     def step(self, measurement: Measurement, dt_s: float) -> float:
         """FNN command [A] for this step, then one back-propagation update.
@@ -287,14 +294,7 @@ class PsoFnnController:
         if fast is None or self._fast_weights is not self.fnn.weights:
             fast = self._fast = self.fnn.fast_raw_learn(self.params.learning_rate)
             self._fast_weights = self.fnn.weights
-        desired: float | None = None
-        if self.learning:
-            f = self.estimator.update(measurement.floor_accel_m_per_s2, dt_s)
-            if f is not None:
-                if f != self._freq_seen:
-                    self._freq_seen = f
-                    self._desired_a = float(self.best_current_map.current_a(f))  # type: ignore[attr-defined]
-                desired = self._desired_a
+        desired = self._desired_after(measurement.floor_accel_m_per_s2, dt_s)
         # float(): numpy scalars would make the arithmetic 5x slower (as in raw_output)
         o5 = fast(float(measurement.head_accel_m_per_s2),
                   float(measurement.relative_velocity_m_per_s), desired)

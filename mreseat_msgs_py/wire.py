@@ -168,10 +168,11 @@ def _align(offset: int, n: int) -> int:
 class _FloorLayout:
     """Byte layout of a serialized ``n``-point floor chunk (buffer offsets, header included).
 
-    ``constant`` holds the indices and values of the bytes with meaning that are not data
+    ``constant_index``/``constant_value`` are the bytes with meaning that are not data
     (encapsulation, frame_id, joint name, counts); padding is left out (rclpy does not
     initialise it). Doubles are 8-aligned relative to the payload, so they sit at buffer
-    offsets 4 (mod 8): ``doubles`` indexes a float64 view that starts at byte 4.
+    offsets 4 (mod 8): ``positions``, ``velocities`` and ``accelerations`` index a float64
+    view that starts at byte 4.
     """
 
     size: int  # bytes on the wire: header + content (what a publish of the message sends)
@@ -228,9 +229,8 @@ def _floor_layout(n: int) -> _FloorLayout:
     ref = serialize_message(msg)
     as_f64 = np.frombuffer(ref, dtype="<f8", count=(len(ref) - _HEADER) // 8, offset=_HEADER)
     as_i32 = np.frombuffer(ref, dtype="<i4", count=len(ref) // 4)
-    idx = {name: np.asarray(v, dtype=np.intp) for name, v in
-           (("pos", pos), ("vel", vel), ("acc", acc))}
-    f64 = {k: v // 8 for k, v in idx.items()}
+    # payload offsets / 8 = indices of a float64 view that starts after the header
+    pos_i, vel_i, acc_i = (np.asarray(v, dtype=np.intp) // 8 for v in (pos, vel, acc))
     sec_i = (np.asarray(sec, dtype=np.intp) + _HEADER) // 4
     nsec_i = (np.asarray(nsec, dtype=np.intp) + _HEADER) // 4
     i = np.arange(n)
@@ -239,9 +239,9 @@ def _floor_layout(n: int) -> _FloorLayout:
     # (48 + 56 n bytes), and strict readers (rosbags) reject the padded form, so that is what
     # floor_chunk_to_cdr returns; both lengths take the fast path.
     if (len(ref) < content_end or ref[0:2] != _CDR_LE
-            or not np.array_equal(as_f64[f64["pos"]], 3 * i + 1.0)
-            or not np.array_equal(as_f64[f64["vel"]], 3 * i + 2.0)
-            or not np.array_equal(as_f64[f64["acc"]], 3 * i + 3.0)
+            or not np.array_equal(as_f64[pos_i], 3 * i + 1.0)
+            or not np.array_equal(as_f64[vel_i], 3 * i + 2.0)
+            or not np.array_equal(as_f64[acc_i], 3 * i + 3.0)
             or not np.array_equal(as_i32[sec_i], i + 7)
             or not np.array_equal(as_i32[nsec_i], i + 11)):
         msg_ = (f"serialized {n}-point floor/trajectory does not have the layout of this "
@@ -253,7 +253,7 @@ def _floor_layout(n: int) -> _FloorLayout:
     constant_index = np.asarray(constant, dtype=np.intp)
     ref_u8 = np.frombuffer(ref, dtype=np.uint8)
     return _FloorLayout(content_end, len(ref), constant_index, ref_u8[constant_index].copy(),
-                        f64["pos"], f64["vel"], f64["acc"], sec_i, nsec_i)
+                        pos_i, vel_i, acc_i, sec_i, nsec_i)
 
 
 def floor_chunk_to_cdr(chunk: FloorChunk) -> bytes:
@@ -321,7 +321,7 @@ def floor_message_from_cdr(data: bytes) -> tuple[int, FloorChunk]:
                           + i32[lay.nanosec].view("<u4").astype(np.int64))
                 disp, velo, accel = (f64[lay.positions], f64[lay.velocities],
                                      f64[lay.accelerations])
-                ordered = n == 1 or bool((np.diff(stamps) > 0).all())
+                ordered = bool((np.diff(stamps) > 0).all())
                 finite = bool(np.isfinite(disp).all() and np.isfinite(velo).all()
                               and np.isfinite(accel).all())
                 if ordered and finite:

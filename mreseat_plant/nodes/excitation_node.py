@@ -187,8 +187,9 @@ class ExcitationNode(GraphNode):
         self._publish_until(self._horizon_ns())
 
     def _on_timer(self) -> None:
-        # Start streaming once the plant listens (or at once if the subscriber is remote-late:
-        # the topic is transient-local, so a late plant still receives the buffered chunks).
+        # Start streaming once a subscriber listens, in real time the plant itself (see
+        # start_on_subscriber); the topic is transient-local, so a later reader still
+        # receives the chunks already sent.
         if self._wall_start is None:
             if not self._awaited_subscriber_present():
                 return

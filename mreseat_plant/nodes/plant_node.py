@@ -229,6 +229,8 @@ class PlantNode(GraphNode):
         self.stepper.reset()
         p = self.params
         self.rate_hz = p.rate_hz
+        self._realtime = p.time_mode == "realtime"
+        self._monitor_command = self._realtime and p.monitor_command
         self.max_steps = round(p.duration_s * p.rate_hz) if p.duration_s > 0.0 else None
         # floor samples by step index: (x0 [m], x0' [m/s], x0'' [m/s^2]); the FloorSample is
         # built when the step is taken, so a 50-sample chunk costs ~0.1 ms, not ~0.4 ms
@@ -289,7 +291,7 @@ class PlantNode(GraphNode):
             Float64, COIL_CURRENT.name, self._on_current, qos_profile(COIL_CURRENT),
             raw=True,  # parsed by mreseat_msgs_py.wire
         )
-        if p.monitor_command and p.time_mode == "realtime":
+        if self._monitor_command:
             self._command_sub = self.create_subscription(
                 Float64, COIL_CURRENT_CMD.name, self._on_command, qos_profile(COIL_CURRENT_CMD),
                 raw=True,
@@ -348,7 +350,7 @@ class PlantNode(GraphNode):
         now = time.monotonic()
         self.current_a = value
         self._fresh_current = True
-        if self.params.time_mode == "realtime":
+        if self._realtime:
             if self._awaiting_reply_s:
                 self.latencies_s.append(now - self._awaiting_reply_s.popleft())
                 self.replies += 1
@@ -482,9 +484,9 @@ class PlantNode(GraphNode):
         stamp_ns = round(k * 1e9 / self.rate_hz)
         self._sent_s = time.monotonic()
         self.awaiting = True
-        if self.params.time_mode == "realtime":
+        if self._realtime:
             self._awaiting_reply_s.append(self._sent_s)
-            if self.params.monitor_command:
+            if self._monitor_command:
                 self._awaiting_command_s.append(self._sent_s)
         if self._clock_pub is not None and k % self.params.clock_period_steps == 0:
             self._clock_pub.publish(fill_clock_msg(self._clock_msg, stamp_ns))
@@ -570,7 +572,7 @@ class PlantNode(GraphNode):
         the whole run).
         """
         stats = _percentiles("latency", self.latencies_s, last)
-        if self.params.time_mode == "realtime" and self.params.monitor_command:
+        if self._monitor_command:
             stats.update(_percentiles("command_latency", self.command_latencies_s, last))
         if self.lateness_s and last is None:
             late = np.asarray(self.lateness_s)

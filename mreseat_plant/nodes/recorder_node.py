@@ -66,9 +66,6 @@ def bag_write_function(writer: Any) -> Any:
     pack = _MCAP_MESSAGE.pack
     fixed = _MCAP_MESSAGE_FIXED
 
-    def close_chunk() -> None:
-        _close_chunk(storage)
-
     def write(connection: Any, log_ns: int, data: bytes | memoryview) -> None:
         # rosbags.rosbag2.storage_mcap.McapWriter.write, same fields in the same order
         cid = connection.id
@@ -87,7 +84,7 @@ def bag_write_function(writer: Any) -> Any:
         bio.write(pack(0x05, fixed + len(data), cid, 0, log_ns, log_ns))
         bio.write(data)
         if bio.tell() > 2**20:
-            close_chunk()
+            _close_chunk(storage)
         # rosbags.rosbag2.Writer.write: message counts and the bag's time span
         counts[cid] += 1
         if log_ns < writer.min_timestamp:
@@ -103,7 +100,8 @@ def _close_chunk(storage: Any) -> None:
 
     rosbags writes the message index with two ``int.to_bytes`` calls per message: ~4-5 ms
     for a 1 MiB chunk of our small messages, a stall of the loop in a one-process graph
-    every ~1.3 s. Here each index is one ``struct.pack`` (~0.1 ms).
+    every ~1.3 s. Here each index is one ``struct.pack``: ~1 ms per chunk in all, most of it
+    copying the chunk into the file.
     """
     from collections import defaultdict
     from io import BytesIO

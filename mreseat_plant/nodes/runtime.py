@@ -217,7 +217,8 @@ class GraphNode(Node):
                 f"{list(self.scheduling.cpu_affinity)}: SCHED_FIFO processes that share one "
                 "CPU can starve each other; give the loop's processes a CPU each or no FIFO"
             )
-        if self.scheduling != SchedulingParameters():
+        self._scheduling_requested = self.scheduling != SchedulingParameters()
+        if self._scheduling_requested:
             self.scheduling_problems = apply_scheduling(self.scheduling)
             if self.scheduling_problems:
                 self.get_logger().warning(
@@ -238,7 +239,7 @@ class GraphNode(Node):
     def diagnostic_values(self) -> dict[str, float | int | str]:
         """Counters published in ``/diagnostics``; subclasses extend it."""
         values: dict[str, float | int | str] = {"bad_messages": self.bad_messages}
-        if self.scheduling != SchedulingParameters():
+        if self._scheduling_requested:
             values["scheduling_applied"] = "no" if self.scheduling_problems else "yes"
         return values
 
