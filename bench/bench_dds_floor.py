@@ -9,7 +9,8 @@ bytes, ``raw=True`` subscriptions, reliable QoS depth 100 (the loop topics). Cas
 2. a ring of 3 processes a -> b -> c -> a (3 hops: the graph's plant -> controller -> coil
    driver -> plant loop);
 3. the same ring plus a 4th process subscribed to all three ring topics (the recorder);
-4. the 3-node ring in one process on one EventsExecutor (the graph's ``--single-process``).
+4. the 3-node ring in one process on one EventsExecutor (the graph's ``--single-process``);
+5. that ring plus the recorder's subscriptions, all in one process.
 
 Each case times ``--n`` round trips in sequence (default 5000) once every endpoint is
 matched and 1.5 s have passed: round trips per second, round trip p50/p99/max in
@@ -53,6 +54,8 @@ CASES: list[tuple[str, int, list[list[str]], int]] = [
     ("ring, 3 processes", 3, RING, 1),
     ("ring + recorder, 4 processes", 3, [*RING, ["listen:t1,t2,t3>"]], 2),
     ("ring, one process", 3, [[s for p in RING for s in p]], 1),
+    ("ring + recorder, one process", 3, [[*(s for p in RING for s in p), "listen:t1,t2,t3>"]],
+     2),
 ]
 
 

@@ -68,13 +68,22 @@ def main(argv: list[str] | None = None) -> int:
     from mreseat_plant.nodes import coil_driver_node, plant_node, recorder_node
     from mreseat_plant.simulation.stepper import PlantStepper
 
+    controller_cls = type(make_controller(args.controller))
+    split = all(hasattr(controller_cls, name) for name in ("command", "finish_step"))
+    controller_methods = (
+        ((controller_cls, "command", "  controller: command()"),
+         (controller_cls, "finish_step", "  controller: finish_step()"))
+        if split else ((controller_cls, "step", "  controller: step()"),)
+    )
     total_s: dict[str, float] = collections.defaultdict(float)
     calls: collections.Counter[str] = collections.Counter()
     wrapped = (
         (plant_node.PlantNode, "_on_current", "plant callback (all of it)"),
         (PlantStepper, "step", "  plant: PlantStepper.step"),
+        (plant_node, "state_to_cdr", "  plant: serialize the state"),
         (controller_node.ControllerNode, "_on_state", "controller callback (all of it)"),
-        (type(make_controller(args.controller)), "step", "  controller: step()"),
+        (controller_node, "measurement_from_state_cdr", "  controller: parse the state"),
+        *controller_methods,
         (coil_driver_node.CoilDriverNode, "_on_command", "coil driver callback"),
         (recorder_node.RecorderNode, "_write", "recorder callback"),
         (rclpy.publisher.Publisher, "publish", "publish (inside the callbacks)"),

@@ -386,6 +386,35 @@ class MamdaniFnn:
 
         return raw_learn
 
+    def fast_raw(self) -> Callable[[float, float], float]:
+        """A function ``f(a4, v_r)``: :meth:`raw_output` through the unrolled kernels.
+
+        The same ``O^5`` [A] and the same remembered ``O^4`` and ``sum O^4``, to the last
+        bit, so a :meth:`learn` after it is the learn after :meth:`raw_output`
+        (``tests/test_fnn.py``). The split step of the PSO-FNN controller (command now,
+        learning after the publish) takes this path: about the fused kernel's cost, where
+        :meth:`raw_output` costs about twice as much. Valid until the next
+        :meth:`reset_weights`.
+        """
+        kernels, weights, _, dispatch = self.fast_kernels()
+        cA0, inv_a, cB0, inv_b, top, upper = dispatch
+        raw_output = self.raw_output
+        o4 = self._last_o4
+
+        def raw(x1: float, x2: float) -> float:
+            pos = (x1 - cA0) * inv_a
+            n_star = 0 if pos <= 0.5 else (top if pos >= upper else int(pos + 0.5))
+            pos = (x2 - cB0) * inv_b
+            m_star = 0 if pos <= 0.5 else (top if pos >= upper else int(pos + 0.5))
+            o5 = kernels[N_SETS * n_star + m_star](x1, x2, weights, None, 0.0, o4)
+            if o5 is None:  # underflow or non-finite input: the reference path
+                return raw_output(x1, x2)
+            # the kernel's den, summed in the same order (0.0 + o0 is o0 exactly)
+            self._last_sum = sum(o4)
+            return o5
+
+        return raw
+
 
 def output_batch(
     head_accel_m_per_s2: ArrayLike,
@@ -430,9 +459,10 @@ def output_batch(
 def _kernel_source() -> str:
     """Python source of the unrolled layer-2..5 kernels, one per nearest-set pair.
 
-    ``factory(cA, cB, kA, kB, C, exp)`` returns 49 functions ``k(x1, x2, w, d, lr)``
+    ``factory(cA, cB, kA, kB, C, exp)`` returns 49 functions ``k(x1, x2, w, d, lr, keep)``
     (index ``7 n* + m*``) giving ``O^5`` and, when ``d`` is not None, applying the learning
-    step of :meth:`MamdaniFnn.learn` to the list ``w``; None when every membership
+    step of :meth:`MamdaniFnn.learn` to the list ``w``; with a list ``keep`` they also store
+    the seven ``O^4`` in it (for a later :meth:`MamdaniFnn.learn`); None when every membership
     underflowed (``sum O^4 <= 1e-300``) or an input is not finite. The arithmetic is
     written in the order of :meth:`MamdaniFnn.raw_output` and :meth:`MamdaniFnn.learn`
     (same rounding); the zero centroid's terms are dropped (exactly zero).
@@ -449,7 +479,7 @@ def _kernel_source() -> str:
             groups = _PAIRS[n_star][m_star]
             name = f"k{n_star}{m_star}"
             names.append(name)
-            lines.append(f"    def {name}(x1, x2, w, d, lr):")
+            lines.append(f"    def {name}(x1, x2, w, d, lr, keep=None):")
             for n in sorted({n for group in groups for n, _ in group}):
                 lines.append(f"        t = x1 - cA{n}")
                 lines.append(f"        a{n} = t * t * kA")
@@ -465,6 +495,8 @@ def _kernel_source() -> str:
                 lines.append(f"        o{k} = exp(-e{k})")
             lines.append("        den = " + " + ".join(f"o{k}" for k in seq))
             lines.append("        if not den > 1e-300: return None")
+            lines.append("        if keep is not None:")
+            lines.append("            keep[:] = " + ", ".join(f"o{k}" for k in seq))
             lines.append("        out = (" + " + ".join(f"w[{k}] * o{k} * C{k}"
                                                 for k in nonzero) + ") / den")
             lines.append("        if d is not None:")

@@ -224,6 +224,9 @@ class PsoFnnController:
         # reset_weights or a new FNN replaces that list).
         self._fast: Callable[[float, float, float | None], float] | None = None
         self._fast_weights: list[float] | None = None
+        # MamdaniFnn.fast_raw for command(), bound likewise
+        self._fast_raw: Callable[[float, float], float] | None = None
+        self._fast_raw_weights: list[float] | None = None
         # command() -> finish_step(): (floor acceleration [m/s^2], dt_s [s], O^5 [A])
         self._pending: tuple[float, float, float] | None = None
 
@@ -243,8 +246,8 @@ class PsoFnnController:
     def command(self, measurement: Measurement, dt_s: float) -> float:
         """The command of :meth:`step` [A], before its learning (:meth:`finish_step`).
 
-        ``O^5`` by :meth:`MamdaniFnn.raw_output` (the reference path, which keeps ``O^4``
-        for the later :meth:`MamdaniFnn.learn`); the frequency estimate and the weight
+        ``O^5`` by :meth:`MamdaniFnn.fast_raw` (the unrolled kernels, keeping ``O^4`` for
+        the later :meth:`MamdaniFnn.learn`); the frequency estimate and the weight
         update, which only the next command depends on, wait for :meth:`finish_step`.
         ``command`` + ``finish_step`` equal :meth:`step` to the last bit
         (``tests/test_psofnn.py``): the controller node publishes in between, keeping the
@@ -252,8 +255,12 @@ class PsoFnnController:
         sensor-to-command path.
         """
         self.finish_step()
-        o5 = self.fnn.raw_output(float(measurement.head_accel_m_per_s2),
-                                 float(measurement.relative_velocity_m_per_s))
+        raw = self._fast_raw
+        if raw is None or self._fast_raw_weights is not self.fnn.weights:
+            raw = self._fast_raw = self.fnn.fast_raw()
+            self._fast_raw_weights = self.fnn.weights
+        o5 = raw(float(measurement.head_accel_m_per_s2),
+                 float(measurement.relative_velocity_m_per_s))
         self._pending = (measurement.floor_accel_m_per_s2, dt_s, o5)
         return 0.0 if o5 < 0.0 else (2.0 if o5 > 2.0 else o5)
 
@@ -310,6 +317,9 @@ class PsoFnnController:
         if self._fast is None or self._fast_weights is not self.fnn.weights:
             self._fast = self.fnn.fast_raw_learn(self.params.learning_rate)
             self._fast_weights = self.fnn.weights
+        if self._fast_raw is None or self._fast_raw_weights is not self.fnn.weights:
+            self._fast_raw = self.fnn.fast_raw()
+            self._fast_raw_weights = self.fnn.weights
         if self.learning:
             self.estimator.prewarm(dt_s)
 

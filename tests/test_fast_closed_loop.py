@@ -196,3 +196,29 @@ def test_fast_fnn_kernels_equal_reference() -> None:
             assert step(a, v, desired) == o5
         assert fast.weights == ref.weights
         assert ref.weights != list(params.output_weights)
+
+
+def test_fast_raw_then_learn_equals_reference() -> None:
+    """fast_raw (the split step's command): same O^5, O^4 and sum as raw_output, so learn()
+    after it moves the weights to the same bits; far and non-finite inputs too."""
+    rng = np.random.default_rng(11)
+    params = FnnParameters(1.3, 0.02, (1.0, 0.9, 1.1, 1.0, 1.2, 0.8, 1.05))
+    ref = MamdaniFnn(params)
+    fast = MamdaniFnn(params)
+    raw = fast.fast_raw()
+    a4 = rng.normal(0.0, 2.5, 5000)
+    vr = rng.normal(0.0, 0.12, 5000)
+    a4[[3, 8]] = [1e6, math.inf]
+    vr[[5, 8]] = [-1e5, 40.0]
+    for i, (a, v) in enumerate(zip(a4.tolist(), vr.tolist(), strict=True)):
+        o5 = ref.raw_output(a, v)
+        got = raw(a, v)
+        assert got == o5 or (math.isnan(got) and math.isnan(o5))
+        assert fast._last_o4 == ref._last_o4
+        assert fast._last_sum == ref._last_sum
+        if i % 5 and math.isfinite(o5):
+            desired = float(rng.uniform(0.0, 2.0))
+            ref.learn(desired, o5, 0.1)
+            fast.learn(desired, got, 0.1)
+    assert fast.weights == ref.weights
+    assert ref.weights != list(params.output_weights)

@@ -68,6 +68,28 @@ def test_lockstep_stepper_equals_simulate(config: SimulationConfig) -> None:
     np.testing.assert_array_equal(coil, res.coil_current_a)
 
 
+def test_stepper_accelerations_and_force_equal_simulate() -> None:
+    """The per-step output product (DiscretePlant.output_matrix) gives the accelerations
+    and MRE force (Eq. 5-19) of the offline result, at changing current levels."""
+    exc = make_excitation("bell412-noise", 0.5, 1000.0, seed=2)
+    config = SimulationConfig(coil=CoilDriverParameters())
+    stepper = PlantStepper(config=config, dt_s=exc.dt_s)
+    controller = SkyhookController()
+    controller.reset()
+    acc, force, command = [], [], 0.0
+    for sample in exc.samples():
+        out = stepper.step(sample, command)
+        acc.append(out.accel_m_per_s2)
+        force.append(out.mre_force_n)
+        command = controller.step(out.measurement(), exc.dt_s)
+    res = simulate(exc, SkyhookController(), config, engine="step")
+    assert len(set(res.coil_current_a.round(3).tolist())) > 10  # many levels visited
+    np.testing.assert_allclose(acc, res.accel_m_per_s2, rtol=0,
+                               atol=1e-12 * np.abs(res.accel_m_per_s2).max())
+    np.testing.assert_allclose(force, res.mre_force_n, rtol=0,
+                               atol=1e-12 * np.abs(res.mre_force_n).max())
+
+
 @pytest.mark.parametrize("name", ["bell412", "noise", "bell412-noise", "bump", "sweep"])
 @pytest.mark.parametrize("delay", [0, 1])
 def test_switching_engine_equals_step_engine(name: str, delay: int) -> None:

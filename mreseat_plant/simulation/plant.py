@@ -436,6 +436,29 @@ class DiscretePlant:
         acc[..., self.connector_index] += force / self.connector_mass_kg
         return acc
 
+    def output_matrix(self, level: LevelMatrices) -> NDArray[np.float64]:
+        """``[accelerations; MRE force] = M @ [z, u]`` at one level, shape (n_dof + 1, 14).
+
+        Rows ``0..n_dof-1``: :meth:`accelerations` [m/s^2]; last row: :meth:`mre_force_n`
+        [N] (Eq. 5-19), both linear in the state and input for the level's ``k``, ``c``. The
+        per-step stepper evaluates it in one product (the same values as the two methods up
+        to rounding, ~1e-16 relative). Cached on the level.
+        """
+        cached = level.power_cache.get("output_matrix")
+        if cached is not None:
+            return cached
+        n, j, n2 = self.n_dof, self.connector_index, self.n_state
+        force = np.zeros(n2 + 2)
+        force[j], force[n + j] = -level.stiffness_n_per_m, -level.damping_n_s_per_m
+        force[n2], force[n2 + 1] = level.stiffness_n_per_m, level.damping_n_s_per_m
+        matrix = np.zeros((n + 1, n2 + 2))
+        matrix[:n, :n2] = self.accel_from_state
+        matrix[:n, n2:] = self.accel_from_input
+        matrix[j] += force / self.connector_mass_kg
+        matrix[n] = force
+        level.power_cache["output_matrix"] = matrix
+        return matrix
+
     def mre_force_n(self, states: NDArray[np.float64], inputs: NDArray[np.float64],
                     stiffness_n_per_m: ArrayLike, damping_n_s_per_m: ArrayLike
                     ) -> NDArray[np.float64]:

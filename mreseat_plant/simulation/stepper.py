@@ -167,6 +167,8 @@ class PlantStepper:
         )
         self._w = np.zeros(p.n_state + 4)
         self._out = np.zeros(p.n_state + 2)
+        self._output_level: LevelMatrices | None = None
+        self._output_matrix = np.zeros((0, 0))
         self.reset()
 
     # --------------------------------------------------------------- protocol
@@ -240,7 +242,7 @@ class PlantStepper:
                 raise SimulationError(msg)
         command = float(coil_current_a)
         out = self._advance(floor_sample.displacement_m, floor_sample.velocity_m_per_s, command)
-        if not np.all(np.isfinite(out)):
+        if not all(map(math.isfinite, out.tolist())):  # ~0.6 us; np.isfinite: ~3-5 us
             msg = (f"the plant state became non-finite at t={floor_sample.time_s!r} s "
                    f"(discretisation {self.plant.discretisation!r}, spectral radius "
                    f"{self._level.spectral_radius:.6f}); use 'foh' or 'zoh'")
@@ -305,26 +307,28 @@ class PlantStepper:
     def _outputs(self, floor: FloorSample, command: float) -> StepOutputs:
         p = self.plant
         n, n2 = self._n, p.n_state
-        z = self._out[:n2]
-        u = np.array([floor.displacement_m, floor.velocity_m_per_s])
         lv = self._level
-        acc = p.accelerations(z, u, lv.stiffness_n_per_m, lv.damping_n_s_per_m)
-        zl = z.tolist()
+        matrix = self._output_matrix
+        if self._output_level is not lv:
+            matrix = self._output_matrix = p.output_matrix(lv)
+            self._output_level = lv
+        # w[:n2 + 2] is [z, u] at the new sample: accelerations and MRE force in one product
+        derived = (matrix @ self._w[: n2 + 2]).tolist()
+        zl = self._out.tolist()
         deflection = zl[self._j] - floor.displacement_m
-        force = float(p.mre_force_n(z, u, lv.stiffness_n_per_m, lv.damping_n_s_per_m))
         return StepOutputs(
             time_s=floor.time_s,
             dof_names=p.dof_names,
             displacement_m=tuple(zl[:n]),
-            velocity_m_per_s=tuple(zl[n:]),
-            accel_m_per_s2=tuple(acc.tolist()),
-            head_accel_m_per_s2=float(self._out[n2]),
-            seat_accel_m_per_s2=float(self._out[n2 + 1]),
+            velocity_m_per_s=tuple(zl[n:n2]),
+            accel_m_per_s2=tuple(derived[:n]),
+            head_accel_m_per_s2=zl[n2],
+            seat_accel_m_per_s2=zl[n2 + 1],
             floor=floor,
             relative_velocity_m_per_s=zl[n + self._s] - floor.velocity_m_per_s,
             mre_deflection_m=deflection,
             mre_strain=abs(deflection) / p.thickness_m,
-            mre_force_n=force,
+            mre_force_n=derived[n],
             command_current_a=command,
             coil_current_a=self._coil_current,
             mre_freq_hz=lv.freq_hz,
