@@ -80,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     wrapped = (
         (plant_node.PlantNode, "_on_current", "plant callback (all of it)"),
         (PlantStepper, "step", "  plant: PlantStepper.step"),
-        (plant_node, "state_to_cdr", "  plant: serialize the state"),
+        (plant_node, "state_cdr_from_outputs", "  plant: serialize the state"),
         (controller_node.ControllerNode, "_on_state", "controller callback (all of it)"),
         (controller_node, "measurement_from_state_cdr", "  controller: parse the state"),
         *controller_methods,

@@ -30,7 +30,7 @@ if TYPE_CHECKING:
     from numpy.typing import NDArray
 
 __all__ = ["Controller", "Measurement", "OfflineStepController", "SplitStepController",
-           "StepValues"]
+           "StepValues", "measurement_factory"]
 
 StepValues = Callable[[float, float, float, float, float, float, float, float, float], float]
 """``f(time_s, head_accel, seat_accel, floor_accel, seat_velocity, floor_velocity,
@@ -57,6 +57,18 @@ class Measurement:
     """Connector minus floor displacement ``x_c - x_0`` [m]: the MRE shear deflection."""
     coil_current_a: float
     """Measured coil current [A] (the coil driver's output, not the command)."""
+
+
+def measurement_factory() -> Callable[..., Measurement]:
+    """A fast positional constructor of :class:`Measurement` (the nine fields in order).
+
+    :func:`mreseat_plant.records.positional_constructor`: about half the frozen
+    dataclass's ``__init__`` time (~1.4 us instead of ~2.7 us), which matters once per
+    simulated step (the offline engines and the controller node's state parser).
+    """
+    from mreseat_plant.records import positional_constructor
+
+    return positional_constructor(Measurement)
 
 
 @runtime_checkable

@@ -24,7 +24,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from mreseat_control.base import Measurement
+from mreseat_control.base import Measurement, measurement_factory
 from mreseat_msgs_py.topics import FLOOR_JOINT, STATE_JOINTS
 from mreseat_plant.errors import ParameterError
 
@@ -236,17 +236,12 @@ def measurement_from_values(
     v0, vs, _vc, _vh = velocities_m_per_s
     a0, as_, _ac, ah = accels_m_per_s2
     time_s = stamp_ns * 1e-9 if rate_hz is None else round(stamp_ns * rate_hz * 1e-9) / rate_hz
-    return Measurement(
-        time_s=time_s,
-        head_accel_m_per_s2=ah,
-        seat_accel_m_per_s2=as_,
-        floor_accel_m_per_s2=a0,
-        seat_velocity_m_per_s=vs,
-        floor_velocity_m_per_s=v0,
-        relative_velocity_m_per_s=vs - v0,
-        mre_deflection_m=xc - x0,
-        coil_current_a=coil_current_a,
-    )
+    # Measurement field order: time, head/seat/floor accel, seat/floor/relative velocity,
+    # MRE deflection, coil current
+    return _make_measurement(time_s, ah, as_, a0, vs, v0, vs - v0, xc - x0, coil_current_a)
+
+
+_make_measurement = measurement_factory()
 
 
 @dataclass(frozen=True, slots=True)

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 import struct
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -58,6 +59,7 @@ __all__ = [
     "floor_message_from_cdr",
     "measurement_from_state_cdr",
     "state_to_cdr",
+    "state_values_to_cdr",
 ]
 
 _NS = 1_000_000_000
@@ -77,8 +79,8 @@ _STATE_FMT = struct.Struct("<iI80x4d8x4d8x4d8x4d")
 _FLOAT64 = struct.Struct("<d")
 
 
-def _state_template() -> tuple[bytes, bytes]:
-    """(zero-padded serialized state with zero data, its constant bytes concatenated)."""
+def _state_template() -> bytes:
+    """The zero-padded serialized state with zero data (its constant bytes kept)."""
     data = bytearray(serialize_message(state_to_msg(
         SuspensionState(0, (0.0,) * 4, (0.0,) * 4, (0.0,) * 4, 0.0))))
     if len(data) != _STATE_SIZE or bytes(data[:2]) != _CDR_LE:
@@ -89,10 +91,41 @@ def _state_template() -> tuple[bytes, bytes]:
     keep[0:2] = data[0:2]
     for a, b in _CONSTANT:
         keep[a:b] = data[a:b]
-    return bytes(keep), b"".join(data[a:b] for a, b in _CONSTANT)
+    return bytes(keep)
 
 
-_TEMPLATE, _TEMPLATE_CONSTANT = _state_template()
+_TEMPLATE = _state_template()
+
+
+def _constant_struct() -> struct.Struct:
+    """The constant ranges of :data:`_CONSTANT` as one ``Ns`` field each (from offset 0)."""
+    fmt, at = "<", 0
+    for a, b in _CONSTANT:
+        fmt += f"{a - at}x{b - a}s"
+        at = b
+    return struct.Struct(fmt)
+
+
+_CONSTANT_FMT = _constant_struct()
+_TEMPLATE_FIELDS = _CONSTANT_FMT.unpack_from(_TEMPLATE)
+
+
+def _state_pack() -> Callable[..., bytes]:
+    """``pack`` of the whole payload: the stamp, the constants and the four data groups in
+    offset order, zeros between (the template's padding)."""
+    pieces = [(_STAMP, _STAMP + 8, "iI")]
+    pieces += [(a, b, f"{b - a}s") for a, b in _CONSTANT]
+    pieces += [(g, g + 32, "4d") for g in _GROUPS]
+    fmt, at = "<", _HEADER
+    for a, b, code in sorted(pieces):
+        fmt += (f"{a - at}x" if a > at else "") + code
+        at = b
+    fmt += f"{_STATE_SIZE - at}x"
+    return struct.Struct(fmt).pack
+
+
+_STATE_PACK = _state_pack()
+_CDR_PREFIX = _TEMPLATE[:_HEADER]
 
 
 def state_to_cdr(state: SuspensionState) -> bytes:
@@ -101,15 +134,25 @@ def state_to_cdr(state: SuspensionState) -> bytes:
     ``deserialize_message`` of the result equals ``state_to_msg(state)``; the bytes equal
     ``serialize_message(state_to_msg(state))`` except in the padding (zero here).
     """
-    buf = bytearray(_TEMPLATE)
-    _STAMP_FMT.pack_into(buf, _STAMP, *divmod(int(state.stamp_ns), _NS))
-    p, v, a = state.positions_m, state.velocities_m_per_s, state.accels_m_per_s2
-    pack_into = _FOUR.pack_into
-    pack_into(buf, _GROUPS[0], p[0], p[1], p[2], p[3])
-    pack_into(buf, _GROUPS[1], v[0], v[1], v[2], v[3])
-    pack_into(buf, _GROUPS[2], a[0], a[1], a[2], a[3])
-    pack_into(buf, _GROUPS[3], 0.0, 0.0, state.coil_current_a, 0.0)
-    return bytes(buf)
+    x, v, a = state.positions_m, state.velocities_m_per_s, state.accels_m_per_s2
+    return state_values_to_cdr(state.stamp_ns, x[0], x[1], x[2], x[3], v[0], v[1], v[2], v[3],
+                               a[0], a[1], a[2], a[3], state.coil_current_a)
+
+
+def state_values_to_cdr(stamp_ns: int, x0: float, xs: float, xc: float, xh: float,
+                        v0: float, vs: float, vc: float, vh: float, a0: float, as_: float,
+                        ac: float, ah: float, coil_current_a: float) -> bytes:
+    """:func:`state_to_cdr` of the values themselves, in one ``struct`` pack (~1 us).
+
+    Positions [m], velocities [m/s] and accelerations [m/s^2] of the joints ``floor, seat,
+    connector, head`` (:data:`~mreseat_msgs_py.topics.STATE_JOINTS`) and the measured coil
+    current [A]; the plant node's per-step path, without a :class:`SuspensionState`.
+    """
+    sec, nanosec = divmod(int(stamp_ns), _NS)
+    c = _TEMPLATE_FIELDS
+    return _CDR_PREFIX + _STATE_PACK(sec, nanosec, c[0], c[1], c[2], c[3], c[4], c[5],
+                                     x0, xs, xc, xh, c[6], v0, vs, vc, vh, c[7],
+                                     a0, as_, ac, ah, c[8], 0.0, 0.0, coil_current_a, 0.0)
 
 
 def _general_state(data: bytes) -> JointTrajectory:
@@ -127,10 +170,12 @@ def measurement_from_state_cdr(data: bytes, rate_hz: float | None = None) -> Mea
     message (those take that general path).
     """
     if (len(data) == _STATE_SIZE and data[0:2] == _CDR_LE
-            and b"".join([data[a:b] for a, b in _CONSTANT]) == _TEMPLATE_CONSTANT):
+            and _CONSTANT_FMT.unpack_from(data) == _TEMPLATE_FIELDS):
         (sec, nanosec, x0, _xs, xc, _xh, v0, vs, _vc, _vh, a0, as_, _ac, ah,
          _e0, _e1, current, _e3) = values = _STATE_FMT.unpack_from(data, _STAMP)
-        if all(map(math.isfinite, values)):
+        # a non-finite value makes the sum non-finite; so can an overflow of huge finite
+        # values, which then takes the general path (the same result, just slower)
+        if math.isfinite(sum(values)):
             return measurement_from_values(sec * _NS + nanosec, (x0, _xs, xc, _xh),
                                            (v0, vs, _vc, _vh), (a0, as_, _ac, ah), current,
                                            rate_hz)

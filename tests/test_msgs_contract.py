@@ -209,13 +209,24 @@ def test_wire_state_and_current_equal_rclpy_serialization() -> None:
             velocities_m_per_s=tuple(vals[4:8]), accels_m_per_s2=tuple(vals[8:12]),
             coil_current_a=vals[12])
         msg = conv.state_to_msg(state)
-        assert deserialize_message(wire.state_to_cdr(state), JointTrajectory) == msg
+        ours = wire.state_to_cdr(state)
+        assert deserialize_message(ours, JointTrajectory) == msg
+        assert wire.state_values_to_cdr(state.stamp_ns, *vals) == ours
+        # byte for byte what rosbags (an independent CDR implementation) writes
+        assert bytes(_TYPESTORE.serialize_cdr(_TYPESTORE.deserialize_cdr(
+            ours, "trajectory_msgs/msg/JointTrajectory"),
+            "trajectory_msgs/msg/JointTrajectory")) == ours
         for rate in (None, 1000.0):
             want = conv.measurement_from_state_msg(msg, rate)
             assert wire.measurement_from_state_cdr(serialize_message(msg), rate) == want
             assert wire.measurement_from_state_cdr(wire.state_to_cdr(state), rate) == want
         # another frame_id (a different layout): the general path, same values
         msg.header.frame_id = "base_link"
+        assert wire.measurement_from_state_cdr(serialize_message(msg), 1000.0) == (
+            conv.measurement_from_state_msg(msg, 1000.0))
+        # finite values whose sum overflows: the general path, same values
+        msg.header.frame_id = "world"
+        msg.points[0].positions = [1.7e308, 1.7e308, -1.0, 2.0]
         assert wire.measurement_from_state_cdr(serialize_message(msg), 1000.0) == (
             conv.measurement_from_state_msg(msg, 1000.0))
         current = vals[12]

@@ -146,3 +146,29 @@ def test_recorder_fast_bag_write_is_byte_identical(tmp_path: Any) -> None:
     assert (tmp_path / "ref" / "bag" / "metadata.yaml").read_text() == (
         tmp_path / "fast" / "bag" / "metadata.yaml").read_text()
     assert bag_info(tmp_path / "fast" / "bag")["message_count"] == len(records)
+
+
+def test_plant_state_bytes_are_the_documented_state() -> None:
+    """The plant's per-step serialization is state_to_cdr(state_from_outputs(...)), the
+    documented content of suspension/state (its joints picked by name)."""
+    from mreseat_msgs_py.wire import state_to_cdr
+    from mreseat_plant.excitation import make_excitation
+    from mreseat_plant.nodes.plant_node import (
+        PlantNodeParameters,
+        build_stepper,
+        state_cdr_from_outputs,
+        state_from_outputs,
+    )
+
+    exc = make_excitation("bell412-noise", 0.01, 1000.0, seed=3)
+    stepper = build_stepper(PlantNodeParameters())
+    stepper.reset()
+    names = stepper.plant.dof_names
+    joints = (names.index("seat"), names.index("connector"), names.index("head"))
+    assert len(set(joints)) == 3
+    for k in range(10):
+        out = stepper.step(exc.sample(k), 0.1 * k)
+        stamp_ns = k * 1_000_000
+        state = state_from_outputs(out, stamp_ns)
+        assert state_cdr_from_outputs(out, stamp_ns, joints) == state_to_cdr(state)
+    assert state.positions_m[3] == out.displacement_m[names.index("head")]

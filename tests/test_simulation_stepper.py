@@ -208,10 +208,3 @@ def test_config_bad_inputs() -> None:
         simulate_batch(exc, np.zeros((2, 100)), SimulationConfig(mre_frequency="online"))
     with pytest.raises(ParameterError, match="engine='switching' needs"):
         simulate(exc, PassiveController(1.0), engine="switching")
-
-
-def test_fast_measurement_constructor_equals_dataclass() -> None:
-    from mreseat_plant.simulation.core import _measurement_factory
-
-    values = (0.1, 1.0, -2.0, 3.5, 0.25, -0.5, 0.75, 1e-3, 2.0)
-    assert _measurement_factory()(*values) == Measurement(*values)

@@ -75,12 +75,12 @@ from mreseat_msgs_py.topics import (
     SEAT_ACCEL,
     SUSPENSION_STATE,
 )
-from mreseat_msgs_py.wire import current_from_cdr, floor_message_from_cdr, state_to_cdr
+from mreseat_msgs_py.wire import current_from_cdr, floor_message_from_cdr, state_values_to_cdr
 from mreseat_plant.errors import MreseatError, ParameterError
 from mreseat_plant.nodes.runtime import GraphNode, declare_parameters, param, run_node
 
 __all__ = ["PlantNode", "PlantNodeParameters", "build_stepper", "create_node", "main",
-           "state_from_outputs"]
+           "state_cdr_from_outputs", "state_from_outputs"]
 
 TIME_MODES = ("lockstep", "realtime")
 PACINGS = ("thread", "timer")
@@ -214,6 +214,23 @@ def state_from_outputs(outputs: Any, stamp_ns: int) -> SuspensionState:
     )
 
 
+def state_cdr_from_outputs(outputs: Any, stamp_ns: int,
+                           joints: tuple[int, int, int]) -> bytes:
+    """``state_to_cdr(state_from_outputs(outputs, stamp_ns))`` without the SuspensionState.
+
+    ``joints``: the seat, connector and head indices in ``outputs.dof_names``. The plant
+    node's per-step path (~2 us instead of ~6 us).
+    """
+    x, v = outputs.displacement_m, outputs.velocity_m_per_s
+    s, c, h = joints
+    floor = outputs.floor
+    return state_values_to_cdr(
+        stamp_ns, floor.displacement_m, x[s], x[c], x[h],
+        floor.velocity_m_per_s, v[s], v[c], v[h],
+        floor.accel_m_per_s2, outputs.seat_accel_m_per_s2, outputs.accel_m_per_s2[c],
+        outputs.head_accel_m_per_s2, outputs.coil_current_a)
+
+
 class PlantNode(GraphNode):
     """Steps the plant per floor sample and measured current (see the module docstring)."""
 
@@ -227,6 +244,8 @@ class PlantNode(GraphNode):
         self.params = declare_parameters(self, PlantNodeParameters)
         self.stepper = build_stepper(self.params)
         self.stepper.reset()
+        names = self.stepper.plant.dof_names
+        self._joints = (names.index("seat"), names.index("connector"), names.index("head"))
         p = self.params
         self.rate_hz = p.rate_hz
         self._realtime = p.time_mode == "realtime"
@@ -491,7 +510,7 @@ class PlantNode(GraphNode):
         if self._clock_pub is not None and k % self.params.clock_period_steps == 0:
             self._clock_pub.publish(fill_clock_msg(self._clock_msg, stamp_ns))
         # serialized with struct (mreseat_msgs_py.wire): ~2 us instead of ~15 us
-        self._state_pub.publish(state_to_cdr(state_from_outputs(outputs, stamp_ns)))
+        self._state_pub.publish(state_cdr_from_outputs(outputs, stamp_ns, self._joints))
         if self._accel_pubs:
             (floor_pub, seat_pub, head_pub), (floor_msg, seat_msg, head_msg) = (
                 self._accel_pubs,

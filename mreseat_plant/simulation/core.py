@@ -34,7 +34,7 @@ from __future__ import annotations
 import csv
 import math
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -42,7 +42,7 @@ import numpy as np
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_control.base import Controller, Measurement
+from mreseat_control.base import Controller, measurement_factory
 from mreseat_plant.errors import ParameterError, SimulationError
 from mreseat_plant.excitation.profiles import FloorExcitation
 from mreseat_plant.simulation.batch import BatchController, BatchMeasurement, SwitchingController
@@ -359,39 +359,6 @@ def _finish(plant: DiscretePlant, excitation: FloorExcitation, controller_name: 
 
 
 # ================================================================== engines
-def _measurement_factory() -> Callable[..., Measurement]:
-    """A fast positional constructor of :class:`~mreseat_control.base.Measurement`.
-
-    The frozen dataclass ``__init__`` sets each slot through ``object.__setattr__``
-    (about 2.7 us for nine fields); writing the slots through their descriptors gives the
-    same object in about half the time, which matters once per simulated step. Falls back
-    to the class itself if it ever gains a ``__post_init__``.
-    """
-    if hasattr(Measurement, "__post_init__") or not hasattr(Measurement, "__slots__"):
-        return Measurement
-    setters = [getattr(Measurement, name).__set__ for name in Measurement.__slots__]
-    if len(setters) != 9:
-        return Measurement
-    s0, s1, s2, s3, s4, s5, s6, s7, s8 = setters
-    new = object.__new__
-
-    def make(a: float, b: float, c: float, d: float, e: float, f: float, g: float, h: float,
-             i: float) -> Measurement:
-        m = new(Measurement)
-        s0(m, a)
-        s1(m, b)
-        s2(m, c)
-        s3(m, d)
-        s4(m, e)
-        s5(m, f)
-        s6(m, g)
-        s7(m, h)
-        s8(m, i)
-        return m
-
-    return make
-
-
 def _run_step(plant: DiscretePlant, excitation: FloorExcitation, controller: Controller,
               config: SimulationConfig, progress: bool) -> SimulationResult:
     stepper = PlantStepper(plant, config)
@@ -410,7 +377,7 @@ def _run_step(plant: DiscretePlant, excitation: FloorExcitation, controller: Con
     a0s = excitation.accel_m_per_s2.tolist()
     dt = plant.dt_s
     controller.reset()
-    make_measurement = _measurement_factory()
+    make_measurement = measurement_factory()
     control = controller.step
     bar = None
     if progress:
@@ -540,7 +507,7 @@ def _run_lean(plant: DiscretePlant, excitation: FloorExcitation, controller: Con
     controller.reset()
     hook = getattr(controller, "offline_step", None)
     fast = hook(excitation.accel_m_per_s2, dt) if callable(hook) else None
-    make_measurement = _measurement_factory()
+    make_measurement = measurement_factory()
     control = controller.step
     bar = None
     if progress:

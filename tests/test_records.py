@@ -1,0 +1,74 @@
+"""positional_constructor: the same objects as the dataclass constructor, or the class."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from mreseat_control.base import Measurement
+from mreseat_plant.excitation import make_excitation
+from mreseat_plant.records import positional_constructor
+from mreseat_plant.simulation import PlantStepper
+from mreseat_plant.simulation.stepper import StepOutputs
+
+
+def test_measurement_constructor_equals_dataclass() -> None:
+    values = (0.1, 1.0, -2.0, 3.5, 0.25, -0.5, 0.75, 1e-3, 2.0)
+    made = positional_constructor(Measurement)(*values)
+    assert type(made) is Measurement
+    assert made == Measurement(*values)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        made.time_s = 1.0  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        positional_constructor(Measurement)(*values[:-1])
+
+
+def test_step_outputs_fields_mean_what_they_name() -> None:
+    """The stepper builds StepOutputs positionally: every field holds its own quantity."""
+    exc = make_excitation("bell412", 0.02, 1000.0)
+    stepper = PlantStepper()
+    for k in range(6):
+        out = stepper.step(exc.sample(k), 1.25)
+    sample, lv = exc.sample(5), stepper.level
+    names = out.dof_names
+    head, seat, conn = names.index("head"), names.index("seat"), names.index("connector")
+    assert type(out) is StepOutputs
+    assert out.time_s == sample.time_s
+    assert out.floor == sample
+    assert len(out.displacement_m) == len(out.velocity_m_per_s) == len(out.accel_m_per_s2) == 6
+    assert out.head_accel_m_per_s2 == pytest.approx(out.accel_m_per_s2[head], rel=1e-12)
+    assert out.seat_accel_m_per_s2 == pytest.approx(out.accel_m_per_s2[seat], rel=1e-12)
+    assert out.relative_velocity_m_per_s == (out.velocity_m_per_s[seat]
+                                             - sample.velocity_m_per_s)
+    assert out.mre_deflection_m == out.displacement_m[conn] - sample.displacement_m
+    assert out.mre_strain == abs(out.mre_deflection_m) / 0.025
+    force = (lv.stiffness_n_per_m * (sample.displacement_m - out.displacement_m[conn])
+             + lv.damping_n_s_per_m * (sample.velocity_m_per_s - out.velocity_m_per_s[conn]))
+    assert out.mre_force_n == pytest.approx(force, rel=1e-12)
+    assert out.command_current_a == out.coil_current_a == 1.25  # ideal coil
+    assert out.mre_freq_hz == 10.0
+    rebuilt = StepOutputs(**{f.name: getattr(out, f.name) for f in dataclasses.fields(out)})
+    assert out == rebuilt
+
+
+def test_classes_it_cannot_reproduce_are_returned() -> None:
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class Checked:
+        value: float
+
+        def __post_init__(self) -> None:
+            if self.value < 0:
+                raise ValueError(self.value)
+
+    @dataclasses.dataclass(frozen=True)
+    class NoSlots:
+        value: float
+
+    @dataclasses.dataclass(slots=True)
+    class NotInit:
+        value: float
+        derived: float = dataclasses.field(init=False, default=0.0)
+
+    for cls in (Checked, NoSlots, NotInit, int):
+        assert positional_constructor(cls) is cls
