@@ -12,7 +12,10 @@ the recorded bag:
    process: messages lost, target 0);
 3. real time at 1 kHz (wall clock, level pre-warm), one process and separate processes,
    each with the default scheduling and with ``scheduling:=realtime`` (SCHED_FIFO loop,
-   niced recorder): sensor-to-command latency p50/p99/max (state published -> command
+   niced recorder), and one process with ``realtime_pacing:=busy`` (the plant ticked from
+   the executor's loop, polled without sleeping; one CPU kept busy; not offered for
+   separate processes, where a busy plant process takes one of this VM's two CPUs from the
+   four others): sensor-to-command latency p50/p99/max (state published -> command
    delivered; target p99 <= 0.6 ms), the round trip to the measured current (p50/p99/max),
    deadline misses per 10 000 steps (target <= 100, i.e. 1 %), CPU per node, over
    ``--realtime-s`` seconds (default 60 s).
@@ -231,14 +234,16 @@ def main(argv: list[str] | None = None) -> int:
                 "s/s", "-", None)
         # real time at 1 kHz
         rt_args = {**base, "duration_s": rt_s, "time_mode": "realtime"}
-        for label, single_process, scheduling in (
-                ("one process", True, "default"),
-                ("one process, scheduling:=realtime", True, "realtime"),
-                ("separate processes", False, "default"),
-                ("separate processes, scheduling:=realtime", False, "realtime")):
-            run = _run(tmp, f"rt_{'single' if single_process else 'multi'}_{scheduling}",
-                       {**rt_args, "scheduling": scheduling}, single=single_process,
-                       timeout_s=rt_s + 180)
+        for label, single_process, scheduling, pacing in (
+                ("one process", True, "default", "thread"),
+                ("one process, scheduling:=realtime", True, "realtime", "thread"),
+                ("one process, realtime_pacing:=busy", True, "default", "busy"),
+                ("separate processes", False, "default", "thread"),
+                ("separate processes, scheduling:=realtime", False, "realtime", "thread")):
+            run = _run(tmp, f"rt_{'single' if single_process else 'multi'}_{scheduling}_"
+                            f"{pacing}",
+                       {**rt_args, "scheduling": scheduling, "realtime_pacing": pacing},
+                       single=single_process, timeout_s=rt_s + 180)
             p = run["plant"]
             row(f"real-time steal time during the run, {label}", 100 * run["steal"], "%",
                 "-", None)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import random
 import subprocess
 import sys
 import time
@@ -133,16 +134,26 @@ def test_realtime_floor_stream_waits_for_the_plant_not_the_first_subscriber(
             node.destroy_node()
 
 
-def test_realtime_latencies_are_paired_state_by_state(tmp_path: Path) -> None:
+@pytest.mark.parametrize(("pacing", "single_process"), [("thread", False), ("busy", True)])
+def test_realtime_latencies_are_paired_state_by_state(tmp_path: Path, pacing: str,
+                                                      single_process: bool) -> None:
     """Every state is answered once, in order: no reply or command is unmatched, none is
-    dropped from the statistics, and a measured current never comes before its command."""
+    dropped from the statistics, and a measured current never comes before its command.
+    With busy pacing (the plant ticked from the executor's loop) simulated time still keeps
+    up with the wall clock and every state is recorded."""
     result, err = launch("scenario.launch.yaml", {
         "controller": "skyhook", "duration_s": 2.0, "time_mode": "realtime", "record": "true",
-        "bag_dir": tmp_path, "bag_name": "rt", "summary_path": tmp_path / "s.json",
-    }, ros_env(), timeout_s=120.0)
+        "realtime_pacing": pacing, "bag_dir": tmp_path, "bag_name": "rt",
+        "summary_path": tmp_path / "s.json",
+    }, ros_env(), single_process=single_process, timeout_s=120.0)
     assert result["returncode"] == 0, err[-3000:]
     s = json.loads((tmp_path / "s.json").read_text())
     assert s["steps"] == 2000
+    assert 1.9 <= s["wall_s"] <= 2.5  # paced by the wall clock, not run flat out
+    from mreseat_plant.bags import bag_info
+
+    topics = bag_info(tmp_path / "rt")["topics"]
+    assert topics["/suspension/state"]["count"] == 2000
     assert s["unmatched_replies"] == 0
     assert s["unmatched_commands"] == 0
     # the last replies may still be in flight when the run ends: every state is accounted for
@@ -150,3 +161,52 @@ def test_realtime_latencies_are_paired_state_by_state(tmp_path: Path) -> None:
     assert s["awaiting_commands"] <= s["awaiting_replies"]
     for q in ("p50", "p99", "max"):
         assert 0.0 < s[f"command_latency_{q}_s"] <= s[f"latency_{q}_s"]
+
+
+def test_busy_pacing_refuses_a_fifo_priority(context: Any) -> None:
+    """A SCHED_FIFO thread that never sleeps would starve the process: refused, named."""
+    from mreseat_plant.nodes.plant_node import PlantNode
+
+    with pytest.raises(ParameterError, match=r"realtime_pacing='busy' with thread_priority=50"):
+        PlantNode(context=context, use_global_arguments=False, cli_args=[
+            "--ros-args", "-p", "time_mode:=realtime", "-p", "realtime_pacing:=busy",
+            "-p", "thread_priority:=50"])
+
+
+def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch) -> None:
+    """spin_nodes with a node wanting the busy loop: poll() runs continuously (not once per
+    0.1 s wait) and the executor still delivers messages."""
+    from std_msgs.msg import Float64
+
+    from mreseat_plant.nodes.runtime import GraphNode, spin_nodes
+
+    assert not rclpy.ok()  # spin_nodes runs on the default context, as the nodes' processes
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    rclpy.init(domain_id=random.SystemRandom().randint(1, 200))
+
+    class Busy(GraphNode):
+        def __init__(self) -> None:
+            super().__init__("busy_probe")
+            self.polls = 0
+            self.got: list[float] = []
+            self.pub = self.create_publisher(Float64, "busy_probe", 10)
+            self.create_subscription(Float64, "busy_probe", lambda m: self.got.append(m.data), 10)
+            self.start = time.monotonic()
+
+        def wants_busy_loop(self) -> bool:
+            return True
+
+        def poll(self) -> None:
+            self.polls += 1
+            if self.polls % 1000 == 0 and len(self.got) < 5:
+                self.pub.publish(Float64(data=float(self.polls)))
+            if time.monotonic() - self.start > 0.5 and not self.done.done():
+                self.done.set_result(True)
+
+    try:
+        node = Busy()
+        spin_nodes([node], stop_nodes=[node], timeout_s=5.0)
+    finally:
+        rclpy.try_shutdown()
+    assert node.polls > 2000  # a blocking loop would poll a handful of times in 0.5 s
+    assert len(node.got) >= 1

@@ -30,7 +30,11 @@ Time modes (``time_mode``):
     topic, as the coil driver does, with ``monitor_command``), and the *round trip* to the
     measured ``coil/current``. Each message is paired with the oldest unanswered state (the
     controller answers every state once, in order, on reliable topics), so a reply later
-    than the next tick is still measured, not dropped from the statistics.
+    than the next tick is still measured, not dropped from the statistics. The ticks come
+    from a pacing thread sleeping to absolute deadlines (``realtime_pacing: thread``), an
+    executor timer (``timer``) or, with ``busy``, from the executor's own loop polled without
+    sleeping (:func:`~mreseat_plant.nodes.runtime.spin_nodes`): no thread hand-off and no
+    wake-up on the loop's path, the lowest latency here, for one CPU kept busy.
 
 The run ends after ``duration_s`` (or the end of the floor record) and the reply to the last
 state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the launch).
@@ -83,7 +87,7 @@ __all__ = ["PlantNode", "PlantNodeParameters", "build_stepper", "create_node", "
            "state_cdr_from_outputs", "state_from_outputs"]
 
 TIME_MODES = ("lockstep", "realtime")
-PACINGS = ("thread", "timer")
+PACINGS = ("thread", "timer", "busy")
 
 
 @dataclass(frozen=True, slots=True)
@@ -134,8 +138,10 @@ class PlantNodeParameters:
     )
     realtime_pacing: str = param(
         "thread",
-        "Real time: thread (a pacing thread sleeping to absolute deadlines) or timer "
-        "(an executor timer; jitters by ~1 ms here)",
+        "Real time: thread (a pacing thread sleeping to absolute deadlines), timer "
+        "(an executor timer; jitters by ~1 ms here) or busy (the executor is polled without "
+        "sleeping and the plant ticks between events: lowest latency, one CPU kept busy; "
+        "not with thread_priority)",
     )
     monitor_command: bool = param(
         True,
@@ -250,6 +256,13 @@ class PlantNode(GraphNode):
         self.rate_hz = p.rate_hz
         self._realtime = p.time_mode == "realtime"
         self._monitor_command = self._realtime and p.monitor_command
+        self._busy = self._realtime and p.realtime_pacing == "busy"
+        self._next_tick_s = math.inf
+        if self._busy and self.scheduling.thread_priority > 0:
+            msg = (f"realtime_pacing='busy' with thread_priority={self.scheduling.thread_priority}"
+                   ": a SCHED_FIFO thread that never sleeps starves the process's DDS threads"
+                   "; expected thread_priority=0 with busy pacing (or pacing 'thread')")
+            raise ParameterError(msg)
         self.max_steps = round(p.duration_s * p.rate_hz) if p.duration_s > 0.0 else None
         # floor samples by step index: (x0 [m], x0' [m/s], x0'' [m/s^2]); the FloorSample is
         # built when the step is taken, so a 50-sample chunk costs ~0.1 ms, not ~0.4 ms
@@ -453,6 +466,8 @@ class PlantNode(GraphNode):
         self.get_logger().info(f"graph connected; stepping ({self.params.time_mode})")
         if self.params.time_mode == "lockstep":
             self._try_step()
+        elif self.params.realtime_pacing == "busy":
+            self._next_tick_s = self._t0_s  # poll() ticks from the executor's busy loop
         elif self.params.realtime_pacing == "timer":
             self._tick_timer = self.create_timer(
                 self.params.dt_s, self._on_tick, clock=self._wall
@@ -476,6 +491,17 @@ class PlantNode(GraphNode):
             with self._lock:
                 self._on_tick()
             k = max(k + 1, self.k_next)
+
+    def wants_busy_loop(self) -> bool:
+        return self._busy
+
+    def poll(self) -> None:
+        """Busy pacing: once the next step's deadline has passed, take the due steps."""
+        if not self.started or self.done.done() or time.monotonic() < self._next_tick_s:
+            return
+        with self._lock:
+            self._on_tick()
+        self._next_tick_s = self._t0_s + self.k_next * self.params.dt_s
 
     def _finished_stepping(self) -> bool:
         if self.max_steps is not None and self.k_next >= self.max_steps:

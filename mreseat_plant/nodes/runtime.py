@@ -274,6 +274,14 @@ class GraphNode(Node):
     linger_s: float = 0.0
     """Seconds to keep spinning after ``done`` (writers stay alive for slow readers)."""
 
+    def wants_busy_loop(self) -> bool:
+        """True if the node needs the executor polled without sleeping (:func:`spin_nodes`
+        then calls :meth:`poll` between events); the plant's ``realtime_pacing: busy``."""
+        return False
+
+    def poll(self) -> None:
+        """Called between executor polls while the busy loop runs (default: nothing)."""
+
     def wants_drain(self) -> bool:
         """True if the node must keep receiving after a stop (the recorder)."""
         return False
@@ -331,6 +339,12 @@ def spin_nodes(
     for ``drain_idle_s`` (at most ``drain_max_s``), and finally close every node.
     ``timeout_s`` bounds the main phase in wall seconds; ``should_stop`` is polled every
     0.1 s as another stop condition.
+
+    When a node :meth:`~GraphNode.wants_busy_loop`, the main phase polls the executor
+    without sleeping (``spin_once(timeout_sec=0)``) and calls that node's
+    :meth:`~GraphNode.poll` after every event or empty poll: no thread hand-off and no
+    wake-up from sleep on the loop's path (each costs tens of microseconds on a VM), for
+    one CPU kept busy.
     """
     executor = make_executor()
     for node in nodes:
@@ -340,6 +354,13 @@ def spin_nodes(
     gc.collect()
     gc.freeze()
     start_s = time.monotonic()
+    busy = [n for n in nodes if n.wants_busy_loop()]
+    if busy and _thread_is_fifo():
+        busy[0].get_logger().warning(
+            "busy loop in a SCHED_FIFO thread (thread_priority of a node in this process): "
+            "it never sleeps and can starve the process's DDS threads; use a default "
+            "priority with realtime_pacing: busy"
+        )
     try:
         while not stop_requested() and rclpy.ok():
             if should_stop is not None and should_stop():
@@ -349,7 +370,9 @@ def spin_nodes(
             if stop_nodes and all(n.done.done() for n in stop_nodes):
                 break
             pending = next((n.done for n in stop_nodes if not n.done.done()), None)
-            if pending is None:
+            if busy and not all(n.done.done() for n in busy):
+                _spin_busy(executor, busy, 0.1)
+            elif pending is None:
                 executor.spin_once(timeout_sec=0.1)
             else:
                 executor.spin_until_future_complete(pending, timeout_sec=0.1)
@@ -377,6 +400,26 @@ def spin_nodes(
         executor.shutdown()
         for node in nodes:
             node.destroy_node()
+
+
+def _spin_busy(executor: Executor, nodes: Sequence[GraphNode], period_s: float) -> None:
+    """Poll ``executor`` without sleeping for ``period_s``, calling ``poll()`` of ``nodes``
+    after each event (or empty poll)."""
+    clock = time.monotonic
+    spin_once = executor.spin_once
+    polls = [n.poll for n in nodes]
+    end = clock() + period_s
+    while clock() < end:
+        spin_once(timeout_sec=0.0)
+        for poll in polls:
+            poll()
+
+
+def _thread_is_fifo() -> bool:
+    try:
+        return os.sched_getscheduler(0) == os.SCHED_FIFO
+    except (OSError, AttributeError):  # AttributeError: not Linux
+        return False
 
 
 def run_node(factory: Callable[[], GraphNode], args: Sequence[str] | None = None) -> int:

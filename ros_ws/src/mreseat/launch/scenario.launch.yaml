@@ -24,7 +24,7 @@ launch:
 - arg: {name: parameters_file, default: "", description: "trained PSO-FNN JSON ('' = packaged)"}
 - arg: {name: rate_hz, default: "1000.0"}
 - arg: {name: time_mode, default: lockstep, description: "lockstep | realtime"}
-- arg: {name: realtime_pacing, default: thread, description: "real time: thread | timer (plant.yaml)"}
+- arg: {name: realtime_pacing, default: thread, description: "real time: thread | timer | busy (plant.yaml)"}
 - arg: {name: use_sim_coil, default: "true", description: "false = a real coil driver"}
 - arg: {name: coil_model, default: ideal, description: "simulated coil: ideal | lag"}
 - arg: {name: coil_command_topic, default: coil/current_cmd}
