@@ -91,7 +91,10 @@ class SplitStepController(Protocol):
     """A controller whose step splits into the command and the work after it."""
 
     def command(self, measurement: Measurement, dt_s: float) -> float:
-        """The coil current command [A] ``step`` would return (first half of ``step``)."""
+        """The coil current command [A] ``step`` would return (first half of ``step``).
+
+        Runs a previous step's :meth:`finish_step` first if it has not run yet, so a caller
+        may defer ``finish_step`` (the controller node does, in a busy-loop process)."""
         ...
 
     def finish_step(self) -> None:

@@ -172,3 +172,58 @@ def test_plant_state_bytes_are_the_documented_state() -> None:
         state = state_from_outputs(out, stamp_ns)
         assert state_cdr_from_outputs(out, stamp_ns, joints) == state_to_cdr(state)
     assert state.positions_m[3] == out.displacement_m[names.index("head")]
+
+
+def test_controller_node_deferred_finish_gives_the_step_commands(context: Any) -> None:
+    """In a busy loop the controller node defers PSO-FNN's bookkeeping to poll() (or to the
+    next state): the published commands are still step()'s, to the last bit."""
+    import numpy as np
+
+    from mreseat_control.nodes.controller_node import ControllerNode
+    from mreseat_control.registry import make_controller
+    from mreseat_msgs_py.wire import current_from_cdr, state_values_to_cdr
+
+    node = ControllerNode(context=context, use_global_arguments=False,
+                          cli_args=["--ros-args", "-p", "controller:=psofnn",
+                                    "-p", "deferred_finish_periods:=0.3"])
+    try:
+        sent: list[float] = []
+        node._pub.publish = lambda data: sent.append(current_from_cdr(data))  # type: ignore[method-assign]
+        node.in_busy_loop = True
+        reference = make_controller("psofnn")
+        reference.reset()
+        reference.prewarm(1e-3)  # type: ignore[attr-defined]
+        rng = np.random.default_rng(4)
+        want = []
+        finished = pending = 0
+        for k in range(3000):
+            t = k * 1e-3
+            a0 = 0.8 * math.sin(2 * math.pi * 5.0 * t) + 0.1 * rng.normal()
+            a4, vs = 0.5 * rng.normal(), 0.02 * rng.normal()
+            data = state_values_to_cdr(k * 1_000_000, 0.0, 0.0, 0.0, 0.0, 0.0, vs, 0.0, 0.0,
+                                       a0, 0.0, 0.0, a4, 0.0)
+            want.append(reference.step(node_measurement(data), 1e-3))
+            node._on_state(data)
+            if k % 3 == 0:  # the deferred finish comes due before the next state
+                time.sleep(0.0004)
+                node.poll()
+                finished += node._finish_due_s == math.inf
+            else:  # usually not due yet: then the next state's command() finishes it
+                node.poll()
+                pending += node._finish_due_s < math.inf
+        assert finished == 1000
+        assert pending > 1000  # of 2000 (a stall of > 0.3 ms lets poll() finish it instead)
+        assert sent == want
+        assert len(set(sent)) > 100
+        # outside a busy loop the finish runs right after the publish
+        node.in_busy_loop = False
+        node._on_state(data)
+        assert node.controller._pending is None  # type: ignore[attr-defined]
+    finally:
+        node.destroy_node()
+
+
+def node_measurement(data: bytes) -> Any:
+    from mreseat_msgs_py.wire import measurement_from_state_cdr
+
+    return measurement_from_state_cdr(data, 1000.0)

@@ -204,6 +204,8 @@ class GraphNode(Node):
     def __init__(self, node_name: str, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         self.done = Future()
+        self.in_busy_loop = False
+        """True while :func:`spin_nodes` polls this node's executor without sleeping."""
         self.bad_messages = 0
         self.last_receive_s = time.monotonic()
         self._diag_pub: Any = None
@@ -280,7 +282,8 @@ class GraphNode(Node):
         return False
 
     def poll(self) -> None:
-        """Called between executor polls while the busy loop runs (default: nothing)."""
+        """Called between executor polls while the busy loop runs (default: nothing); every
+        node of the process is polled, so work can wait for a quiet moment."""
 
     def wants_drain(self) -> bool:
         """True if the node must keep receiving after a stop (the recorder)."""
@@ -342,9 +345,9 @@ def spin_nodes(
 
     When a node :meth:`~GraphNode.wants_busy_loop`, the main phase polls the executor
     without sleeping (``spin_once(timeout_sec=0)``) and calls that node's
-    :meth:`~GraphNode.poll` after every event or empty poll: no thread hand-off and no
-    wake-up from sleep on the loop's path (each costs tens of microseconds on a VM), for
-    one CPU kept busy.
+    :meth:`~GraphNode.poll` of every node after every event or empty poll (their
+    ``in_busy_loop`` is True meanwhile): no thread hand-off and no wake-up from sleep on the
+    loop's path (each costs tens of microseconds on a VM), for one CPU kept busy.
     """
     executor = make_executor()
     for node in nodes:
@@ -371,11 +374,15 @@ def spin_nodes(
                 break
             pending = next((n.done for n in stop_nodes if not n.done.done()), None)
             if busy and not all(n.done.done() for n in busy):
-                _spin_busy(executor, busy, 0.1)
+                for node in nodes:
+                    node.in_busy_loop = True
+                _spin_busy(executor, nodes, 0.1)
             elif pending is None:
                 executor.spin_once(timeout_sec=0.1)
             else:
                 executor.spin_until_future_complete(pending, timeout_sec=0.1)
+        for node in nodes:
+            node.in_busy_loop = False
         # A finished node keeps its writers alive a little (the plant: 1 s), so a lagging
         # reader, e.g. a recorder in another process, still gets or re-requests the last
         # samples; FastDDS drops what is unread when the writing process goes away.
