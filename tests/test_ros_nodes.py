@@ -175,8 +175,11 @@ def test_plant_state_bytes_are_the_documented_state() -> None:
 
 
 def test_controller_node_deferred_finish_gives_the_step_commands(context: Any) -> None:
-    """In a busy loop the controller node defers PSO-FNN's bookkeeping to poll() (or to the
-    next state): the published commands are still step()'s, to the last bit."""
+    """In a busy loop the controller node defers PSO-FNN's bookkeeping to the idle window
+    (GraphNode.defer) or, if that has not come, to the next state: the published commands
+    are still step()'s, to the last bit."""
+    from collections import deque
+
     import numpy as np
 
     from mreseat_control.nodes.controller_node import ControllerNode
@@ -184,18 +187,17 @@ def test_controller_node_deferred_finish_gives_the_step_commands(context: Any) -
     from mreseat_msgs_py.wire import current_from_cdr, state_values_to_cdr
 
     node = ControllerNode(context=context, use_global_arguments=False,
-                          cli_args=["--ros-args", "-p", "controller:=psofnn",
-                                    "-p", "deferred_finish_periods:=0.3"])
+                          cli_args=["--ros-args", "-p", "controller:=psofnn"])
     try:
         sent: list[float] = []
         node._pub.publish = lambda data: sent.append(current_from_cdr(data))  # type: ignore[method-assign]
+        jobs: deque[Any] = deque()
+        node._idle_jobs = jobs
         node.in_busy_loop = True
         reference = make_controller("psofnn")
         reference.reset()
-        reference.prewarm(1e-3)  # type: ignore[attr-defined]
         rng = np.random.default_rng(4)
         want = []
-        finished = pending = 0
         for k in range(3000):
             t = k * 1e-3
             a0 = 0.8 * math.sin(2 * math.pi * 5.0 * t) + 0.1 * rng.normal()
@@ -204,15 +206,13 @@ def test_controller_node_deferred_finish_gives_the_step_commands(context: Any) -
                                        a0, 0.0, 0.0, a4, 0.0)
             want.append(reference.step(node_measurement(data), 1e-3))
             node._on_state(data)
-            if k % 3 == 0:  # the deferred finish comes due before the next state
-                time.sleep(0.0004)
-                node.poll()
-                finished += node._finish_due_s == math.inf
-            else:  # usually not due yet: then the next state's command() finishes it
-                node.poll()
-                pending += node._finish_due_s < math.inf
-        assert finished == 1000
-        assert pending > 1000  # of 2000 (a stall of > 0.3 ms lets poll() finish it instead)
+            assert jobs[-1][1] == node.controller.finish_step  # type: ignore[attr-defined]
+            if k % 3 == 0:  # the idle window came: the queued finish runs
+                while jobs:
+                    jobs.popleft()[1]()
+                assert node.controller._pending is None  # type: ignore[attr-defined]
+            else:
+                assert node.controller._pending is not None  # type: ignore[attr-defined]
         assert sent == want
         assert len(set(sent)) > 100
         # outside a busy loop the finish runs right after the publish

@@ -193,14 +193,29 @@ def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch
             self.create_subscription(Float64, "busy_probe", lambda m: self.got.append(m.data), 10)
             self.start = time.monotonic()
 
+            self.ran: dict[str, float] = {}
+            self.queued: dict[str, float] = {}
+
         def wants_busy_loop(self) -> bool:
             return True
+
+        def idle(self) -> bool:  # busy until 0.2 s, idle after
+            return time.monotonic() - self.start > 0.2
+
+        def job(self, name: str) -> None:
+            self.queued[name] = time.monotonic()
+            self.defer(lambda: self.ran.__setitem__(name, time.monotonic()))
 
         def poll(self) -> None:
             self.polls += 1
             if self.polls % 1000 == 0 and len(self.got) < 5:
                 self.pub.publish(Float64(data=float(self.polls)))
-            if time.monotonic() - self.start > 0.5 and not self.done.done():
+            age = time.monotonic() - self.start
+            if self.polls == 1:
+                self.job("while busy")
+            if age > 0.3 and "while idle" not in self.queued:
+                self.job("while idle")
+            if age > 0.5 and not self.done.done():
                 self.done.set_result(True)
 
     try:
@@ -210,3 +225,10 @@ def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch
         rclpy.try_shutdown()
     assert node.polls > 2000  # a blocking loop would poll a handful of times in 0.5 s
     assert len(node.got) >= 1
+    from mreseat_plant.nodes.runtime import IDLE_JOB_MAX_WAIT_S
+
+    # a job deferred while the node is busy waits (but at most IDLE_JOB_MAX_WAIT_S + a poll)
+    waited = node.ran["while busy"] - node.queued["while busy"]
+    assert IDLE_JOB_MAX_WAIT_S <= waited < 0.2
+    # once idle, a deferred job runs at the next poll
+    assert node.ran["while idle"] - node.queued["while idle"] < 0.01

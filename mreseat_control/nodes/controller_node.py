@@ -7,8 +7,9 @@ split step (:class:`~mreseat_control.base.SplitStepController`, PSO-FNN) gives i
 first and finishes the step (online learning) after the publish, off the
 sensor-to-command path; the results are the same to the last bit. In a process whose
 executor runs the busy loop (the plant's ``realtime_pacing: busy``), where the command's own
-deliveries are handled after this callback, the finish waits ``deferred_finish_periods``
-control periods (or for the next state, whichever comes first). The command is limited to
+deliveries are handled after this callback, the finish waits for the loop's idle window
+(:meth:`~mreseat_plant.nodes.runtime.GraphNode.defer`) or for the next state, whichever
+comes first. The command is limited to
 ``0 .. max_current_a`` (the coil's safe range; a controller returning more, or a non-finite
 value, is clamped / replaced by 0 A and counted). A malformed state message is counted, logged
 and skipped: the node never crashes on input.
@@ -21,7 +22,6 @@ PSO-FNN's trained parameters from ``parameters_file``.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -56,13 +56,6 @@ class ControllerNodeParameters:
     )
     max_current_a: float = param(
         2.0, "Upper limit of the commanded coil current [A] (coil safe range)", low=0.0, high=2.0
-    )
-    deferred_finish_periods: float = param(
-        0.3,
-        "Busy-loop process only: run a split step's bookkeeping (PSO-FNN's learning and "
-        "spectrum refresh) this many control periods after the command's publish, once the "
-        "loop has closed (0 = right after the publish; same results either way)",
-        low=0.0, high=0.9,
     )
     diagnostics_period_s: float = param(
         1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
@@ -132,8 +125,6 @@ class ControllerNode(GraphNode):
         self._finish_step = self.controller.finish_step if split else None  # type: ignore[attr-defined]
         self.commands = 0
         self.clamped_commands = 0
-        self._finish_delay_s = self.params.deferred_finish_periods * self._dt_s
-        self._finish_due_s = math.inf  # a deferred finish_step is pending until then
         self._pub = self.create_publisher(
             Float64, COIL_CURRENT_CMD.name, qos_profile(COIL_CURRENT_CMD)
         )
@@ -158,18 +149,8 @@ class ControllerNode(GraphNode):
         self._pub.publish(current_to_cdr(limited))
         self.commands += 1
         if self._finish_step is not None:
-            if self.in_busy_loop and self._finish_delay_s > 0.0:
-                # In one busy process the command's deliveries (coil driver, plant) run after
-                # this callback: the bookkeeping waits for poll(), or the next command()
-                self._finish_due_s = time.monotonic() + self._finish_delay_s
-            else:
-                self._finish_step()
-
-    def poll(self) -> None:
-        """Busy loop: run the deferred bookkeeping once its time has come."""
-        if self._finish_due_s <= time.monotonic():
-            self._finish_due_s = math.inf
-            self._finish_step()  # type: ignore[misc]
+            # in a busy-loop process: once the loop has closed (or the next command() does it)
+            self.defer(self._finish_step)
 
     def diagnostic_values(self) -> dict[str, float | int | str]:
         values = super().diagnostic_values()

@@ -37,6 +37,7 @@ from mreseat_plant.launcher.description import (
     LaunchDescription,
     NodeAction,
 )
+from mreseat_plant.nodes.timer_slack import reduce_timer_slack
 
 __all__ = ["EXECUTABLES", "LaunchResult", "run_launch"]
 
@@ -156,8 +157,10 @@ def run_launch(
     sigterm_timeout_s : float
         Grace period [s] after SIGINT before SIGTERM, and after SIGTERM before SIGKILL.
     """
-    # Child nodes inherit it; see mreseat_plant.nodes.runtime.prefer_synchronous_publishing.
+    # Child nodes inherit both; see mreseat_plant.nodes.runtime.prefer_synchronous_publishing
+    # and mreseat_plant.nodes.timer_slack.
     os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
+    reduce_timer_slack()
     old_int = signal.signal(signal.SIGINT, _handler)
     old_term = signal.signal(signal.SIGTERM, _handler)
     _Stop.requested = False

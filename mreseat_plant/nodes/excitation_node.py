@@ -194,7 +194,11 @@ class ExcitationNode(GraphNode):
             if not self._awaited_subscriber_present():
                 return
             self._wall_start = time.monotonic()
-        self._publish_until(self._horizon_ns())
+        horizon_ns = self._horizon_ns()
+        due = self.next_index < self.n and self.stamps_ns[self.next_index] <= horizon_ns
+        if due or (self.next_index >= self.n and not self._end_sent):
+            # streamed ahead: in a busy-loop process published in the loop's idle window
+            self.defer(lambda: self._publish_until(horizon_ns))
 
     def _awaited_subscriber_present(self) -> bool:
         if self._pub.get_subscription_count() == 0:

@@ -258,6 +258,7 @@ class PlantNode(GraphNode):
         self._monitor_command = self._realtime and p.monitor_command
         self._busy = self._realtime and p.realtime_pacing == "busy"
         self._next_tick_s = math.inf
+        self._idle_margin_s = 0.4 * p.dt_s
         if self._busy and self.scheduling.thread_priority > 0:
             msg = (f"realtime_pacing='busy' with thread_priority={self.scheduling.thread_priority}"
                    ": a SCHED_FIFO thread that never sleeps starves the process's DDS threads"
@@ -342,6 +343,10 @@ class PlantNode(GraphNode):
         return round(stamp_ns * self.rate_hz * 1e-9)
 
     def _on_floor(self, data: bytes) -> None:
+        # streamed ahead: in a busy-loop process parsed in the loop's idle window
+        self.defer(lambda: self._on_floor_now(data))
+
+    def _on_floor_now(self, data: bytes) -> None:
         with self._lock:
             self._on_floor_locked(data)
 
@@ -494,6 +499,14 @@ class PlantNode(GraphNode):
 
     def wants_busy_loop(self) -> bool:
         return self._busy
+
+    def idle(self) -> bool:
+        """Busy pacing: the latest state's loop has closed (its measured current arrived)
+        and the next tick is more than 0.4 periods away; always before the start."""
+        if not self._busy or not self.started or self.done.done():
+            return True
+        return (not self._awaiting_reply_s
+                and self._next_tick_s - time.monotonic() > self._idle_margin_s)
 
     def poll(self) -> None:
         """Busy pacing: once the next step's deadline has passed, take the due steps."""

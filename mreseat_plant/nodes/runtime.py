@@ -23,6 +23,7 @@ import signal
 import sys
 import time
 import types
+from collections import deque
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar, get_type_hints
 
@@ -42,6 +43,7 @@ from mreseat_msgs_py.conversions import diagnostics_to_msg
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import DIAGNOSTICS
 from mreseat_plant.errors import MreseatError, ParameterError
+from mreseat_plant.nodes.timer_slack import reduce_timer_slack, timer_slack_ns
 
 __all__ = [
     "GraphNode",
@@ -206,6 +208,7 @@ class GraphNode(Node):
         self.done = Future()
         self.in_busy_loop = False
         """True while :func:`spin_nodes` polls this node's executor without sleeping."""
+        self._idle_jobs: deque[tuple[float, Callable[[], None]]] | None = None
         self.bad_messages = 0
         self.last_receive_s = time.monotonic()
         self._diag_pub: Any = None
@@ -241,6 +244,9 @@ class GraphNode(Node):
     def diagnostic_values(self) -> dict[str, float | int | str]:
         """Counters published in ``/diagnostics``; subclasses extend it."""
         values: dict[str, float | int | str] = {"bad_messages": self.bad_messages}
+        slack = timer_slack_ns()
+        if slack is not None:
+            values["timer_slack_ns"] = slack
         if self._scheduling_requested:
             values["scheduling_applied"] = "no" if self.scheduling_problems else "yes"
         return values
@@ -256,7 +262,9 @@ class GraphNode(Node):
             DiagnosticArray, DIAGNOSTICS.name, qos_profile(DIAGNOSTICS)
         )
         self._wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(period_s, self.publish_diagnostics, clock=self._wall_clock)
+        # ~0.1-0.3 ms per message: in a busy-loop process it waits for an idle window
+        self.create_timer(period_s, lambda: self.defer(self.publish_diagnostics),
+                          clock=self._wall_clock)
 
     def publish_diagnostics(self) -> None:
         """Publish the current counters once."""
@@ -282,8 +290,26 @@ class GraphNode(Node):
         return False
 
     def poll(self) -> None:
-        """Called between executor polls while the busy loop runs (default: nothing); every
-        node of the process is polled, so work can wait for a quiet moment."""
+        """Called between executor polls while the busy loop runs (default: nothing)."""
+
+    def idle(self) -> bool:
+        """Busy loop: True when deferred work may run now (the plant: its loop has closed and
+        the next tick is not near); default True."""
+        return True
+
+    def defer(self, job: Callable[[], None]) -> None:
+        """Run ``job`` now or, in a busy-loop process, in the loop's next idle window.
+
+        For work off the 1 kHz loop's path (diagnostics, floor chunks streamed ahead,
+        PSO-FNN's learning): :func:`spin_nodes` runs queued jobs in order, one at a time,
+        while every busy node is :meth:`idle`, and any job after at most
+        :data:`IDLE_JOB_MAX_WAIT_S` whatever the loop does.
+        """
+        jobs = self._idle_jobs
+        if jobs is None or not self.in_busy_loop:
+            job()
+        else:
+            jobs.append((time.monotonic(), job))
 
     def wants_drain(self) -> bool:
         """True if the node must keep receiving after a stop (the recorder)."""
@@ -347,7 +373,9 @@ def spin_nodes(
     without sleeping (``spin_once(timeout_sec=0)``) and calls that node's
     :meth:`~GraphNode.poll` of every node after every event or empty poll (their
     ``in_busy_loop`` is True meanwhile): no thread hand-off and no wake-up from sleep on the
-    loop's path (each costs tens of microseconds on a VM), for one CPU kept busy.
+    loop's path (each costs tens of microseconds on a VM), for one CPU kept busy. Work the
+    nodes :meth:`~GraphNode.defer` runs there too, one job at a time, while the busy nodes
+    are :meth:`~GraphNode.idle`.
     """
     executor = make_executor()
     for node in nodes:
@@ -358,6 +386,7 @@ def spin_nodes(
     gc.freeze()
     start_s = time.monotonic()
     busy = [n for n in nodes if n.wants_busy_loop()]
+    idle_jobs: deque[tuple[float, Callable[[], None]]] = deque()
     if busy and _thread_is_fifo():
         busy[0].get_logger().warning(
             "busy loop in a SCHED_FIFO thread (thread_priority of a node in this process): "
@@ -375,14 +404,17 @@ def spin_nodes(
             pending = next((n.done for n in stop_nodes if not n.done.done()), None)
             if busy and not all(n.done.done() for n in busy):
                 for node in nodes:
+                    node._idle_jobs = idle_jobs
                     node.in_busy_loop = True
-                _spin_busy(executor, nodes, 0.1)
+                _spin_busy(executor, nodes, busy, idle_jobs, 0.1)
             elif pending is None:
                 executor.spin_once(timeout_sec=0.1)
             else:
                 executor.spin_until_future_complete(pending, timeout_sec=0.1)
         for node in nodes:
             node.in_busy_loop = False
+        while idle_jobs:  # deferred work still queued when the loop ended
+            idle_jobs.popleft()[1]()
         # A finished node keeps its writers alive a little (the plant: 1 s), so a lagging
         # reader, e.g. a recorder in another process, still gets or re-requests the last
         # samples; FastDDS drops what is unread when the writing process goes away.
@@ -409,17 +441,25 @@ def spin_nodes(
             node.destroy_node()
 
 
-def _spin_busy(executor: Executor, nodes: Sequence[GraphNode], period_s: float) -> None:
-    """Poll ``executor`` without sleeping for ``period_s``, calling ``poll()`` of ``nodes``
-    after each event (or empty poll)."""
+IDLE_JOB_MAX_WAIT_S = 0.05
+"""A deferred job runs after at most this long [s] even if the loop is never idle."""
+
+
+def _spin_busy(executor: Executor, nodes: Sequence[GraphNode], busy: Sequence[GraphNode],
+               jobs: deque[tuple[float, Callable[[], None]]], period_s: float) -> None:
+    """Poll ``executor`` without sleeping for ``period_s``: after each event (or empty poll)
+    every node's ``poll()``, then one deferred job if the ``busy`` nodes are idle."""
     clock = time.monotonic
     spin_once = executor.spin_once
     polls = [n.poll for n in nodes]
+    idles = [n.idle for n in busy]
     end = clock() + period_s
-    while clock() < end:
+    while (now := clock()) < end:
         spin_once(timeout_sec=0.0)
         for poll in polls:
             poll()
+        if jobs and (now - jobs[0][0] > IDLE_JOB_MAX_WAIT_S or all(i() for i in idles)):
+            jobs.popleft()[1]()
 
 
 def _thread_is_fifo() -> bool:
@@ -435,6 +475,7 @@ def run_node(factory: Callable[[], GraphNode], args: Sequence[str] | None = None
     Returns 0 on success, 2 on invalid parameters, 1 on another mreseat error.
     """
     prefer_synchronous_publishing()
+    reduce_timer_slack()  # before rclpy.init: the DDS threads inherit it
     rclpy.init(args=list(args) if args is not None else None,
                signal_handler_options=SignalHandlerOptions.NO)
     _install_signal_handlers()
