@@ -42,6 +42,7 @@ state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the la
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import sys
@@ -677,13 +678,12 @@ def _percentiles(name: str, values: deque[float], last: int | None) -> dict[str,
         return {f"{name}_p50_s": math.nan, f"{name}_p99_s": math.nan, f"{name}_max_s": math.nan}
     if last is None:
         data = np.asarray(values)
-    else:
-        data = np.asarray([values[i] for i in range(max(0, len(values) - last), len(values))])
-    return {
-        f"{name}_p50_s": float(np.percentile(data, 50)),
-        f"{name}_p99_s": float(np.percentile(data, 99)),
-        f"{name}_max_s": float(data.max()),
-    }
+    else:  # the newest `last`, from the right end (indexing a deque's middle is O(n))
+        count = min(last, len(values))
+        data = np.fromiter(itertools.islice(reversed(values), count), float, count=count)
+    p50, p99 = np.percentile(data, (50, 99))
+    return {f"{name}_p50_s": float(p50), f"{name}_p99_s": float(p99),
+            f"{name}_max_s": float(data.max())}
 
 
 def create_node(**kwargs: Any) -> PlantNode:
