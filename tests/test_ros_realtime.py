@@ -46,6 +46,8 @@ import json, os, sys, rclpy
 from mreseat_plant.nodes.coil_driver_node import CoilDriverNode
 rclpy.init(args=sys.argv[1:])
 node = CoilDriverNode()
+before = sorted({os.sched_getscheduler(t) for t in map(int, os.listdir("/proc/self/task"))})
+node.start_scheduling()  # what spin_nodes does before spinning
 tids = [int(t) for t in os.listdir("/proc/self/task")]
 print(json.dumps({
     "threads": len(tids),
@@ -55,6 +57,7 @@ print(json.dumps({
     "priority": sorted({os.sched_getparam(t).sched_priority for t in tids}),
     "problems": node.scheduling_problems,
     "diag": node.diagnostic_values().get("scheduling_applied"),
+    "policy_before_start": before,
 }))
 node.destroy_node()
 rclpy.shutdown()
@@ -89,6 +92,7 @@ def test_fifo_priority_is_applied_or_reported() -> None:
         assert got["diag"] == "no"
         assert "thread" in got["problems"][0]
     else:
+        assert got["policy_before_start"] == [os.SCHED_OTHER]  # building the node: unchanged
         assert got["policy"] == [os.SCHED_FIFO]
         assert got["priority"] == [5]
         assert got["diag"] == "yes"
@@ -171,6 +175,8 @@ def test_busy_pacing_refuses_a_fifo_priority(context: Any) -> None:
         PlantNode(context=context, use_global_arguments=False, cli_args=[
             "--ros-args", "-p", "time_mode:=realtime", "-p", "realtime_pacing:=busy",
             "-p", "thread_priority:=50"])
+    # refused before any scheduling reached this (the test) process
+    assert os.sched_getscheduler(0) == os.SCHED_OTHER
 
 
 def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -223,15 +223,23 @@ class GraphNode(Node):
                 "CPU can starve each other; give the loop's processes a CPU each or no FIFO"
             )
         self._scheduling_requested = self.scheduling != SchedulingParameters()
-        if self._scheduling_requested:
-            self.scheduling_problems = apply_scheduling(self.scheduling)
-            if self.scheduling_problems:
-                self.get_logger().warning(
-                    f"scheduling {self.scheduling} not fully applied (running on with the "
-                    f"default): {self.scheduling_problems[0]}"
-                    + (f" (+{len(self.scheduling_problems) - 1} more)"
-                       if len(self.scheduling_problems) > 1 else "")
-                )
+        self._scheduling_started = False
+
+    def start_scheduling(self) -> None:
+        """Apply the scheduling parameters to the process's threads (once; :func:`spin_nodes`
+        calls it before spinning, so building a node, e.g. one whose parameters are then
+        refused, never changes the process's scheduling)."""
+        if self._scheduling_started or not self._scheduling_requested:
+            return
+        self._scheduling_started = True
+        self.scheduling_problems = apply_scheduling(self.scheduling)
+        if self.scheduling_problems:
+            self.get_logger().warning(
+                f"scheduling {self.scheduling} not fully applied (running on with the "
+                f"default): {self.scheduling_problems[0]}"
+                + (f" (+{len(self.scheduling_problems) - 1} more)"
+                   if len(self.scheduling_problems) > 1 else "")
+            )
 
     def bad_message(self, topic: str, err: Exception) -> None:
         """Count and log (throttled) a message that could not be used."""
@@ -380,6 +388,7 @@ def spin_nodes(
     executor = make_executor()
     for node in nodes:
         executor.add_node(node)
+        node.start_scheduling()
     # Start-up garbage (imports, level matrices) is frozen out of the collector, so its
     # generation-2 passes do not stall a real-time loop.
     gc.collect()
