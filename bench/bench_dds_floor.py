@@ -2,7 +2,8 @@
 
 One std_msgs/Float64 goes round; each node only forwards the bytes it got. The setup is the
 project's (``mreseat_plant.nodes.runtime``): EventsExecutor in a ``spin_once`` loop,
-``RMW_FASTRTPS_PUBLICATION_MODE=SYNCHRONOUS``, the message serialized once and published as
+``RMW_FASTRTPS_PUBLICATION_MODE=SYNCHRONOUS``, the 1 us timer slack
+(``MRESEAT_TIMER_SLACK_NS``), the message serialized once and published as
 bytes, ``raw=True`` subscriptions, reliable QoS depth 100 (the loop topics). Cases:
 
 1. ping-pong between 2 processes (2 hops);
@@ -65,6 +66,9 @@ def _worker(specs: list[str], want: int, n: int) -> int:
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: stop.__setitem__(0, True))
     os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
+    from mreseat_plant.nodes.timer_slack import reduce_timer_slack
+
+    reduce_timer_slack()  # as the node processes do, before rclpy.init
     import rclpy
     from rclpy.experimental import EventsExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
