@@ -9,10 +9,13 @@
 #
 #   mreseat launch hil.launch.yaml driver_command_topic:=/mre_driver/setpoint_a \
 #       driver_current_topic:=/mre_driver/current_a
+#
+# Lowest latency (one CPU kept busy): --single-process realtime_pacing:=busy
 launch:
 - arg: {name: driver_command_topic, default: /coil_driver/current_setpoint}
 - arg: {name: driver_current_topic, default: /coil_driver/current_measured}
 - arg: {name: time_mode, default: realtime}
+- arg: {name: realtime_pacing, default: thread, description: "thread | busy (one process) | timer"}
 - arg: {name: profile, default: bell412-noise}
 - arg: {name: duration_s, default: "60.0"}
 - arg: {name: controller, default: psofnn}
@@ -27,6 +30,7 @@ launch:
     - {name: coil_command_topic, value: $(var driver_command_topic)}
     - {name: coil_current_topic, value: $(var driver_current_topic)}
     - {name: time_mode, value: $(var time_mode)}
+    - {name: realtime_pacing, value: $(var realtime_pacing)}
     - {name: profile, value: $(var profile)}
     - {name: duration_s, value: $(var duration_s)}
     - {name: controller, value: $(var controller)}
