@@ -22,31 +22,14 @@ import os
 import random
 import sys
 import tempfile
-import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bench.call_timing import time_calls  # noqa: E402
+
 LAUNCH = ROOT / "ros_ws" / "src" / "mreseat" / "launch" / "scenario.launch.yaml"
-
-
-def _wrap(owner: Any, name: str, label: str, total_s: dict[str, float],
-          calls: collections.Counter[str]) -> None:
-    func: Callable[..., Any] = getattr(owner, name)
-    clock = time.perf_counter
-
-    def timed(*args: Any, **kwargs: Any) -> Any:
-        start = clock()
-        try:
-            return func(*args, **kwargs)
-        finally:
-            total_s[label] += clock() - start
-            calls[label] += 1
-
-    setattr(owner, name, timed)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -75,8 +58,7 @@ def main(argv: list[str] | None = None) -> int:
          (controller_cls, "finish_step", "  controller: finish_step()"))
         if split else ((controller_cls, "step", "  controller: step()"),)
     )
-    total_s: dict[str, float] = collections.defaultdict(float)
-    calls: collections.Counter[str] = collections.Counter()
+    durations: dict[str, list[float]] = collections.defaultdict(list)
     wrapped = (
         (plant_node.PlantNode, "_on_current", "plant callback (all of it)"),
         (PlantStepper, "step", "  plant: PlantStepper.step"),
@@ -89,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         (rclpy.publisher.Publisher, "publish", "publish (inside the callbacks)"),
     )
     for owner, name, label in wrapped:
-        _wrap(owner, name, label, total_s, calls)
+        time_calls(owner, name, label, durations)
     with tempfile.TemporaryDirectory(prefix="profile_graph_") as tmpdir:
         summary_path = Path(tmpdir) / "plant.json"
         launch_args = {"controller": args.controller, "profile": "bell412-noise",
@@ -105,7 +87,8 @@ def main(argv: list[str] | None = None) -> int:
         plant = json.loads(summary_path.read_text())
     steps = plant["steps"]
     rows = {"wall per step": 1e6 * plant["wall_s"] / steps}
-    rows.update({label: 1e6 * total_s[label] / steps for _, _, label in wrapped})
+    rows.update({label: 1e6 * sum(durations[label]) / steps for _, _, label in wrapped})
+    calls = {label: len(values) for label, values in durations.items()}
     if args.json:
         print(json.dumps({"steps": steps, "speed_x": plant["simulated_s"] / plant["wall_s"],
                           "us_per_step": rows, "calls": dict(calls)}))

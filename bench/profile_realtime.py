@@ -24,8 +24,6 @@ import os
 import random
 import sys
 import tempfile
-import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -34,21 +32,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bench.call_timing import time_calls  # noqa: E402
+
 LAUNCH = ROOT / "ros_ws" / "src" / "mreseat" / "launch" / "scenario.launch.yaml"
-
-
-def _wrap(owner: Any, name: str, label: str, durations: dict[str, list[float]]) -> None:
-    func: Callable[..., Any] = getattr(owner, name)
-    clock = time.perf_counter
-
-    def timed(*args: Any, **kwargs: Any) -> Any:
-        start = clock()
-        try:
-            return func(*args, **kwargs)
-        finally:
-            durations[label].append(clock() - start)
-
-    setattr(owner, name, timed)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -82,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
             (recorder_node.RecorderNode, "_write", "recorder write"),
             (excitation_node.ExcitationNode, "_on_timer", "excitation timer"),
             (runtime.GraphNode, "publish_diagnostics", "diagnostics (any node)")):
-        _wrap(owner, name, label, durations)
+        time_calls(owner, name, label, durations)
     plants: list[Any] = []
     init = plant_node.PlantNode.__init__
 
