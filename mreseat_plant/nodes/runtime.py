@@ -412,18 +412,14 @@ def spin_nodes(
                 break
             pending = next((n.done for n in stop_nodes if not n.done.done()), None)
             if busy and not all(n.done.done() for n in busy):
-                for node in nodes:
-                    node._idle_jobs = idle_jobs
-                    node.in_busy_loop = True
                 _spin_busy(executor, nodes, busy, idle_jobs, 0.1)
-            elif pending is None:
+                continue
+            _end_busy_loop(nodes, idle_jobs)
+            if pending is None:
                 executor.spin_once(timeout_sec=0.1)
             else:
                 executor.spin_until_future_complete(pending, timeout_sec=0.1)
-        for node in nodes:
-            node.in_busy_loop = False
-        while idle_jobs:  # deferred work still queued when the loop ended
-            idle_jobs.popleft()[1]()
+        _end_busy_loop(nodes, idle_jobs)
         # A finished node keeps its writers alive a little (the plant: 1 s), so a lagging
         # reader, e.g. a recorder in another process, still gets or re-requests the last
         # samples; FastDDS drops what is unread when the writing process goes away.
@@ -458,6 +454,9 @@ def _spin_busy(executor: Executor, nodes: Sequence[GraphNode], busy: Sequence[Gr
                jobs: deque[tuple[float, Callable[[], None]]], period_s: float) -> None:
     """Poll ``executor`` without sleeping for ``period_s``: after each event (or empty poll)
     every node's ``poll()``, then one deferred job if the ``busy`` nodes are idle."""
+    for node in nodes:
+        node._idle_jobs = jobs
+        node.in_busy_loop = True
     clock = time.monotonic
     spin_once = executor.spin_once
     polls = [n.poll for n in nodes]
@@ -469,6 +468,15 @@ def _spin_busy(executor: Executor, nodes: Sequence[GraphNode], busy: Sequence[Gr
             poll()
         if jobs and (now - jobs[0][0] > IDLE_JOB_MAX_WAIT_S or all(i() for i in idles)):
             jobs.popleft()[1]()
+
+
+def _end_busy_loop(nodes: Sequence[GraphNode],
+                   jobs: deque[tuple[float, Callable[[], None]]]) -> None:
+    """Leave the busy loop: ``defer`` runs jobs at once again; queued jobs run now."""
+    for node in nodes:
+        node.in_busy_loop = False
+    while jobs:
+        jobs.popleft()[1]()
 
 
 def _thread_is_fifo() -> bool:
