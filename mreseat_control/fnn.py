@@ -391,7 +391,7 @@ class MamdaniFnn:
 
         The same ``O^5`` [A] and the same remembered ``O^4`` and ``sum O^4``, to the last
         bit, so a :meth:`learn` after it is the learn after :meth:`raw_output`
-        (``tests/test_fnn.py``). The split step of the PSO-FNN controller (command now,
+        (``tests/test_fast_closed_loop.py``). The split step of the PSO-FNN controller (command now,
         learning after the publish) takes this path: about the fused kernel's cost, where
         :meth:`raw_output` costs about twice as much. Valid until the next
         :meth:`reset_weights`.

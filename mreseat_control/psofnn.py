@@ -255,14 +255,19 @@ class PsoFnnController:
         sensor-to-command path.
         """
         self.finish_step()
+        o5 = self._raw_kernel()(float(measurement.head_accel_m_per_s2),
+                                float(measurement.relative_velocity_m_per_s))
+        self._pending = (measurement.floor_accel_m_per_s2, dt_s, o5)
+        return 0.0 if o5 < 0.0 else (2.0 if o5 > 2.0 else o5)
+
+    def _raw_kernel(self) -> Callable[[float, float], float]:
+        """:meth:`MamdaniFnn.fast_raw`, bound to the present weight list (rebuilt after a
+        :meth:`reset` replaced it)."""
         raw = self._fast_raw
         if raw is None or self._fast_raw_weights is not self.fnn.weights:
             raw = self._fast_raw = self.fnn.fast_raw()
             self._fast_raw_weights = self.fnn.weights
-        o5 = raw(float(measurement.head_accel_m_per_s2),
-                 float(measurement.relative_velocity_m_per_s))
-        self._pending = (measurement.floor_accel_m_per_s2, dt_s, o5)
-        return 0.0 if o5 < 0.0 else (2.0 if o5 > 2.0 else o5)
+        return raw
 
     def finish_step(self) -> None:
         """The online learning of the step :meth:`command` began (Eqs. 5-27/5-28)."""
@@ -317,9 +322,7 @@ class PsoFnnController:
         if self._fast is None or self._fast_weights is not self.fnn.weights:
             self._fast = self.fnn.fast_raw_learn(self.params.learning_rate)
             self._fast_weights = self.fnn.weights
-        if self._fast_raw is None or self._fast_raw_weights is not self.fnn.weights:
-            self._fast_raw = self.fnn.fast_raw()
-            self._fast_raw_weights = self.fnn.weights
+        self._raw_kernel()
         if self.learning:
             self.estimator.prewarm(dt_s)
 

@@ -72,8 +72,6 @@ _CONSTANT = tuple((_HEADER + a, _HEADER + b) for a, b in (
     (8, 18), (20, 34), (36, 45), (48, 62), (64, 73), (76, 84), (120, 124), (160, 164),
     (200, 204)))
 _STATE_SIZE = _HEADER + 248
-_STAMP_FMT = struct.Struct("<iI")
-_FOUR = struct.Struct("<4d")
 # stamp, then the four groups of four doubles (the counts and padding between skipped)
 _STATE_FMT = struct.Struct("<iI80x4d8x4d8x4d8x4d")
 _FLOAT64 = struct.Struct("<d")
