@@ -227,3 +227,34 @@ def node_measurement(data: bytes) -> Any:
     from mreseat_msgs_py.wire import measurement_from_state_cdr
 
     return measurement_from_state_cdr(data, 1000.0)
+
+
+def test_realtime_pairing_survives_a_state_the_controller_never_got(context: Any) -> None:
+    """FIFO pairing of commands with states: states left unanswered beyond
+    pairing_horizon_s are dropped and counted, so a lost state does not add its age to
+    every later latency."""
+    from mreseat_msgs_py.wire import current_to_cdr
+    from mreseat_plant.nodes.plant_node import PlantNode
+
+    node = PlantNode(context=context, use_global_arguments=False, cli_args=[
+        "--ros-args", "-p", "time_mode:=realtime", "-p", "pairing_horizon_s:=0.05"])
+    try:
+        now = time.monotonic()
+        # 20 states published 0.5 s ago were lost (a stall outlasting the history), then a
+        # state 1 ms ago that the controller answers now
+        node._awaiting_command_s.extend(now - 0.5 + 1e-3 * i for i in range(20))
+        node._awaiting_command_s.append(now - 1e-3)
+        node._on_command(current_to_cdr(0.5))
+        assert node.expired_commands == 20
+        assert node.unmatched_commands == 0
+        assert 1e-3 <= node.command_latencies_s[-1] < 0.05  # not ~0.5 s
+        # the same for the measured current
+        node._awaiting_reply_s.extend([now - 0.3, now - 2e-3])
+        node._on_current(current_to_cdr(0.5))
+        assert node.expired_replies == 1
+        assert 2e-3 <= node.latencies_s[-1] < 0.05
+        summary = node.summary()
+        assert summary["expired_commands"] == 20
+        assert summary["expired_replies"] == 1
+    finally:
+        node.destroy_node()

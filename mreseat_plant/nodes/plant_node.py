@@ -30,11 +30,15 @@ Time modes (``time_mode``):
     topic, as the coil driver does, with ``monitor_command``), and the *round trip* to the
     measured ``coil/current``. Each message is paired with the oldest unanswered state (the
     controller answers every state once, in order, on reliable topics), so a reply later
-    than the next tick is still measured, not dropped from the statistics. The ticks come
-    from a pacing thread sleeping to absolute deadlines (``realtime_pacing: thread``), an
-    executor timer (``timer``) or, with ``busy``, from the executor's own loop polled without
-    sleeping (:func:`~mreseat_plant.nodes.runtime.spin_nodes`): no thread hand-off and no
-    wake-up on the loop's path, the lowest latency here, for one CPU kept busy.
+    than the next tick is still measured, not dropped from the statistics. A state left
+    unanswered for ``pairing_horizon_s`` (one the controller never got, e.g. after a stall
+    longer than the topic's KEEP_LAST history) is dropped from the pairing and counted
+    (``expired_*``), so one lost state cannot shift the pairing for the rest of the run.
+    The ticks come from a pacing thread sleeping to absolute deadlines
+    (``realtime_pacing: thread``), an executor timer (``timer``) or, with ``busy``, from the
+    executor's own loop polled without sleeping
+    (:func:`~mreseat_plant.nodes.runtime.spin_nodes`): no thread hand-off and no wake-up on
+    the loop's path, the lowest latency here, for one CPU kept busy.
 
 The run ends after ``duration_s`` (or the end of the floor record) and the reply to the last
 state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the launch).
@@ -143,6 +147,12 @@ class PlantNodeParameters:
         "(an executor timer; jitters by ~1 ms here) or busy (the executor is polled without "
         "sleeping and the plant ticks between events: lowest latency, one CPU kept busy; "
         "not with thread_priority)",
+    )
+    pairing_horizon_s: float = param(
+        0.1,
+        "Real time: a state unanswered for this long [s] is no longer paired with a later "
+        "command or current (counted in expired_commands / expired_replies)",
+        low=1e-3, high=60.0,
     )
     monitor_command: bool = param(
         True,
@@ -292,6 +302,12 @@ class PlantNode(GraphNode):
         self.latencies_s: deque[float] = deque(maxlen=200_000)
         self.command_latencies_s: deque[float] = deque(maxlen=200_000)
         self.unmatched_commands = 0
+        # states unanswered for longer than pairing_horizon_s (e.g. lost to the controller
+        # when a stall outlasted the topic's history): dropped from the FIFO pairing, which
+        # would otherwise pair every later message with a state that many steps older
+        self.expired_commands = 0
+        self.expired_replies = 0
+        self._horizon_s = p.pairing_horizon_s
         # real time: publish times of states still awaiting their command / measured current
         self._awaiting_command_s: deque[float] = deque(maxlen=10_000)
         self._awaiting_reply_s: deque[float] = deque(maxlen=10_000)
@@ -389,6 +405,7 @@ class PlantNode(GraphNode):
         self.current_a = value
         self._fresh_current = True
         if self._realtime:
+            self.expired_replies += _expire(self._awaiting_reply_s, now - self._horizon_s)
             if self._awaiting_reply_s:
                 self.latencies_s.append(now - self._awaiting_reply_s.popleft())
                 self.replies += 1
@@ -410,6 +427,7 @@ class PlantNode(GraphNode):
         """Real time: a command was delivered; time it against the oldest unanswered state."""
         now = time.monotonic()
         with self._lock:
+            self.expired_commands += _expire(self._awaiting_command_s, now - self._horizon_s)
             if self._awaiting_command_s:
                 self.command_latencies_s.append(now - self._awaiting_command_s.popleft())
             else:
@@ -653,6 +671,8 @@ class PlantNode(GraphNode):
             # real time: states whose measured current / command had not arrived yet
             "awaiting_replies": len(self._awaiting_reply_s),
             "awaiting_commands": len(self._awaiting_command_s),
+            "expired_replies": self.expired_replies,
+            "expired_commands": self.expired_commands,
             "late_commands": self.late_commands,
             "held_currents": self.held_currents,
             "deadline_misses": self.deadline_misses,
@@ -670,6 +690,15 @@ class PlantNode(GraphNode):
         return {
             k: v for k, v in self.summary(last=2000).items() if isinstance(v, float | int | str)
         }
+
+
+def _expire(awaiting: deque[float], before_s: float) -> int:
+    """Drop the publish times older than ``before_s`` from the front; return how many."""
+    dropped = 0
+    while awaiting and awaiting[0] < before_s:
+        awaiting.popleft()
+        dropped += 1
+    return dropped
 
 
 def _percentiles(name: str, values: deque[float], last: int | None) -> dict[str, float]:
