@@ -416,8 +416,7 @@ class PlantNode(GraphNode):
             self.latencies_s.append(now - self._sent_s)
             self.replies += 1
             self.awaiting = False
-            if self.params.time_mode == "lockstep":
-                self._try_step()
+            self._try_step()  # lock-step (real time returned above)
         else:
             # A second reply to one state (a driver publishing at its own rate): it updates
             # the held current only.

@@ -243,13 +243,14 @@ class PlantStepper:
                 raise SimulationError(msg)
         command = float(coil_current_a)
         out = self._advance(floor_sample.displacement_m, floor_sample.velocity_m_per_s, command)
-        if not all(map(math.isfinite, out.tolist())):  # ~0.6 us; np.isfinite: ~3-5 us
+        values = out.tolist()  # [z, a_head, a_seat] as floats, checked and packaged
+        if not all(map(math.isfinite, values)):  # ~0.6 us; np.isfinite: ~3-5 us
             msg = (f"the plant state became non-finite at t={floor_sample.time_s!r} s "
                    f"(discretisation {self.plant.discretisation!r}, spectral radius "
                    f"{self._level.spectral_radius:.6f}); use 'foh' or 'zoh'")
             raise SimulationError(msg)
         self._time = floor_sample.time_s
-        return self._outputs(floor_sample, command)
+        return self._outputs(floor_sample, command, values)
 
     # -------------------------------------------------------------- internals
     def _advance(self, x0: float, v0: float, command: float) -> NDArray[np.float64]:
@@ -305,7 +306,8 @@ class PlantStepper:
         self._k += 1
         return out
 
-    def _outputs(self, floor: FloorSample, command: float) -> StepOutputs:
+    def _outputs(self, floor: FloorSample, command: float, zl: list[float]) -> StepOutputs:
+        """The step's outputs from ``zl`` = ``[z, a_head, a_seat]`` at the new sample."""
         p = self.plant
         n, n2 = self._n, p.n_state
         lv = self._level
@@ -315,7 +317,6 @@ class PlantStepper:
             self._output_level = lv
         # w[:n2 + 2] is [z, u] at the new sample: accelerations and MRE force in one product
         derived = (matrix @ self._w[: n2 + 2]).tolist()
-        zl = self._out.tolist()
         deflection = zl[self._j] - floor.displacement_m
         # StepOutputs fields in order (a frozen record built through its slots, ~2 us faster)
         return _make_outputs(
