@@ -11,6 +11,7 @@ never shorter).
 from __future__ import annotations
 
 import json
+import math
 import os
 import random
 import subprocess
@@ -197,7 +198,7 @@ def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch
             self.got: list[float] = []
             self.pub = self.create_publisher(Float64, "busy_probe", 10)
             self.create_subscription(Float64, "busy_probe", lambda m: self.got.append(m.data), 10)
-            self.start = time.monotonic()
+            self.start = math.inf  # the busy loop's first poll (spin_nodes' set-up may be slow)
 
             self.ran: dict[str, float] = {}
             self.queued: dict[str, float] = {}
@@ -214,6 +215,8 @@ def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch
 
         def poll(self) -> None:
             self.polls += 1
+            if self.polls == 1:
+                self.start = time.monotonic()
             if self.polls % 1000 == 0 and len(self.got) < 5:
                 self.pub.publish(Float64(data=float(self.polls)))
             age = time.monotonic() - self.start
