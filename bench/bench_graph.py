@@ -46,7 +46,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench.machine import cpu_times, steal_share  # noqa: E402
-from mreseat_plant.bags import bag_info  # noqa: E402
+from mreseat.bags import bag_info  # noqa: E402
 
 LAUNCH = ROOT / "ros_ws" / "src" / "mreseat" / "launch" / "scenario.launch.yaml"
 
@@ -62,7 +62,7 @@ def _run(tmp: Path, name: str, args: dict[str, Any], *, single: bool,
          timeout_s: float) -> dict[str, Any]:
     """One launch; returns the plant summary, the launcher summary, the bag info, steal."""
     summary_path = tmp / f"{name}.json"
-    cmd = [sys.executable, "-m", "mreseat_plant", "launch", str(LAUNCH),
+    cmd = [sys.executable, "-m", "mreseat", "launch", str(LAUNCH),
            *(f"{k}:={v}" for k, v in {**args, "bag_dir": tmp, "bag_name": name,
                                        "summary_path": summary_path}.items()),
            "--json", "--timeout-s", str(timeout_s)]
@@ -122,7 +122,7 @@ def _recorder_stress(tmp: Path, rate_hz: float, seconds: float) -> tuple[int, in
     env = _env()
     name = f"stress_{int(rate_hz)}"
     rec = subprocess.Popen(
-        [sys.executable, "-m", "mreseat_plant.nodes.recorder_node", "--ros-args",
+        [sys.executable, "-m", "mreseat.nodes.recorder_node", "--ros-args",
          "-p", f"output_dir:={tmp}", "-p", f"bag_name:={name}",
          "-p", "topics:=['suspension/state']", "-p", "diagnostics_period_s:=0.0"],
         cwd=ROOT, env=env, start_new_session=True, stdout=subprocess.DEVNULL,

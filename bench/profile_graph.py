@@ -45,10 +45,9 @@ def main(argv: list[str] | None = None) -> int:
 
     import rclpy.publisher
 
-    from mreseat_control.nodes import controller_node
+    from mreseat.cli import main as cli_main
+    from mreseat.nodes import coil_driver_node, controller_node, plant_node, recorder_node
     from mreseat_control.registry import make_controller
-    from mreseat_plant.cli import main as cli_main
-    from mreseat_plant.nodes import coil_driver_node, plant_node, recorder_node
     from mreseat_plant.simulation.stepper import PlantStepper
 
     controller_cls = type(make_controller(args.controller))

@@ -48,10 +48,10 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 200)))
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
-    from mreseat_control.nodes import controller_node
-    from mreseat_plant.cli import main as cli_main
-    from mreseat_plant.nodes import (
+    from mreseat.cli import main as cli_main
+    from mreseat.nodes import (
         coil_driver_node,
+        controller_node,
         excitation_node,
         plant_node,
         recorder_node,

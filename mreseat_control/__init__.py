@@ -1,9 +1,9 @@
-"""mreseat_control: ROS-free controllers of the MRE seat (thesis ch. 5) and their ROS shells.
+"""mreseat_control: ROS-free controllers of the MRE seat (thesis ch. 5) and their training.
 
-``base`` holds the one controller interface; the node modules under ``nodes/`` are
-the only ones that import rclpy.
+The controller interface lives in :mod:`mreseat_core.interfaces`; the controller node is
+:mod:`mreseat.nodes.controller_node`. Imports only the core, evaluation and physics layers.
 """
 
-from mreseat_control.base import Controller, Measurement, OfflineStepController
+from mreseat_core.interfaces import Controller, Measurement, OfflineStepController
 
 __all__ = ["Controller", "Measurement", "OfflineStepController"]

@@ -18,7 +18,7 @@ import scipy.optimize
 from numpy.typing import NDArray
 
 from mreseat_control.passive import PassiveController
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
 
 __all__ = ["BestConstantController", "BestConstantResult", "find_best_constant_current"]
 

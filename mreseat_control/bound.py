@@ -28,8 +28,8 @@ import scipy.optimize
 import scipy.signal
 from numpy.typing import NDArray
 
-from mreseat_control.base import Measurement
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
+from mreseat_core.interfaces import Measurement
 
 __all__ = ["OfflineBound", "OfflineBoundController", "TrajectoryController",
            "offline_bound", "segment_controls"]
@@ -89,7 +89,7 @@ class OfflineBound:
 
 
 def _aw_batch(head: NDArray[np.float64], fs_hz: float) -> NDArray[np.float64]:
-    from mreseat_plant.iso2631 import digital_sos
+    from mreseat_iso2631 import digital_sos
 
     aw = scipy.signal.sosfilt(digital_sos("Wk", fs_hz), head, axis=-1)
     return np.sqrt(np.mean(aw * aw, axis=-1))

@@ -40,8 +40,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.validation import require_positive
+from mreseat_core.errors import ParameterError
+from mreseat_core.validation import require_positive
 
 __all__ = [
     "LABELS",

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 
-from mreseat_control.base import Measurement
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
+from mreseat_core.interfaces import Measurement
 
 __all__ = ["PassiveController"]
 

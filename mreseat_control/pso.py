@@ -35,8 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_plant.errors import ParameterError, SimulationError
-from mreseat_plant.validation import require_non_negative, require_positive
+from mreseat_core.errors import ParameterError, SimulationError
+from mreseat_core.validation import require_non_negative, require_positive
 
 __all__ = ["PsoOptions", "PsoResult", "inertia_weight", "minimize"]
 

@@ -34,7 +34,6 @@ from typing import Any
 
 import numpy as np
 
-from mreseat_control.base import Measurement, StepValues
 from mreseat_control.fnn import (
     N_SETS,
     OUTPUT_CENTRES_A,
@@ -51,8 +50,9 @@ from mreseat_control.scheduled import (
     EstimatorParameters,
     default_best_current_map,
 )
-from mreseat_plant.errors import ConfigError, ParameterError
-from mreseat_plant.validation import require_non_negative, require_positive
+from mreseat_core.errors import ConfigError, ParameterError
+from mreseat_core.interfaces import Measurement, StepValues
+from mreseat_core.validation import require_non_negative, require_positive
 
 __all__ = [
     "PSOFNN_SCHEMA",
@@ -327,7 +327,7 @@ class PsoFnnController:
             self.estimator.prewarm(dt_s)
 
     def offline_step(self, floor_accel_m_per_s2: np.ndarray, dt_s: float) -> StepValues:
-        """The offline fast path (:class:`mreseat_control.base.OfflineStepController`).
+        """The offline fast path (:class:`mreseat_core.interfaces.OfflineStepController`).
 
         The same commands, weights and end state as calling :meth:`step` once per sample
         of the record, to the last bit (``tests/test_fast_closed_loop.py``). The

@@ -3,7 +3,7 @@
 Each entry maps a name to ``"module:factory"``; the module is imported only when the
 controller is made, so registering a controller is one line here and costs nothing at
 import time. A factory takes keyword options and returns a
-:class:`mreseat_control.base.Controller`.
+:class:`mreseat_core.interfaces.Controller`.
 """
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from mreseat_control.base import Controller
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
+from mreseat_core.interfaces import Controller
 
 __all__ = ["CONTROLLERS", "controller_names", "controller_options", "make_controller"]
 

@@ -23,9 +23,9 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_control.base import Measurement
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.validation import require_non_negative, require_positive
+from mreseat_core.errors import ParameterError
+from mreseat_core.interfaces import Measurement
+from mreseat_core.validation import require_non_negative, require_positive
 
 __all__ = [
     "DominantFrequencyEstimator",
@@ -88,7 +88,7 @@ class DominantFrequencyEstimator:
         if self.params.weighting is not None:
             # Import and check the weighting now: the first import costs about a second,
             # which must not land in a control step.
-            from mreseat_plant.iso2631.weighting import weighting_magnitude
+            from mreseat_iso2631.weighting import weighting_magnitude
 
             weighting_magnitude(self.params.weighting, [1.0])
         self._dt_s = 0.0
@@ -122,7 +122,7 @@ class DominantFrequencyEstimator:
             freq = np.fft.rfftfreq(n, self._dt_s)
             gain = np.ones_like(freq)
             if self.params.weighting is not None:
-                from mreseat_plant.iso2631.weighting import weighting_magnitude
+                from mreseat_iso2631.weighting import weighting_magnitude
 
                 gain = weighting_magnitude(self.params.weighting, freq)
             band = (freq >= self.params.min_freq_hz) & (freq <= self.params.max_freq_hz)

@@ -7,7 +7,7 @@
 
 with ``x_s'`` the absolute seat velocity and ``x_0'`` the floor velocity (Rakheja &
 Sankar's on-off rule in the thesis's form; ``I_on = 2 A``, ``I_off = 0 A``). The rule
-uses only the seat and floor velocities of the :class:`~mreseat_control.base.Measurement`.
+uses only the seat and floor velocities of the :class:`~mreseat_core.interfaces.Measurement`.
 
 References
 ----------
@@ -23,8 +23,8 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from mreseat_control.base import Measurement
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
+from mreseat_core.interfaces import Measurement
 from mreseat_plant.simulation.batch import BatchMeasurement
 
 __all__ = ["SkyhookController", "skyhook_on"]

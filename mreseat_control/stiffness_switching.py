@@ -32,9 +32,9 @@ from __future__ import annotations
 
 import math
 
-from mreseat_control.base import Measurement
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.validation import require_non_negative, require_positive
+from mreseat_core.errors import ParameterError
+from mreseat_core.interfaces import Measurement
+from mreseat_core.validation import require_non_negative, require_positive
 
 __all__ = ["MODES", "SIGNALS", "StiffnessSwitchingController"]
 

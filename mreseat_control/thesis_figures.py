@@ -65,8 +65,8 @@ def write_section_5_6_figures(out_dir: str | Path = "out/figures", *, seed: int 
     from mreseat_control.passive import PassiveController
     from mreseat_control.psofnn import PsoFnnController, load_parameters
     from mreseat_control.skyhook import SkyhookController
+    from mreseat_iso2631 import apply_weighting
     from mreseat_plant.excitation.profiles import make_excitation
-    from mreseat_plant.iso2631 import apply_weighting
     from mreseat_plant.simulation.core import simulate
 
     params = parameters if parameters is not None else load_parameters()

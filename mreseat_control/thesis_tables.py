@@ -22,8 +22,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from mreseat_control.base import Controller
-from mreseat_plant.reporting import ComparisonRow
+from mreseat_core.comparison import ComparisonRow
+from mreseat_core.interfaces import Controller
 
 __all__ = [
     "THESIS_TABLES",
@@ -132,7 +132,7 @@ def _reduction_pct(value: float, passive: float) -> float:
 def reproduce_tables_5_3_5_4(*, seed: int = 0, config: Any = None, parameters: Any = None,
                              runs: dict[str, dict[str, ControllerRun]] | None = None,
                              ) -> list[ComparisonRow]:
-    """Thesis Tables 5.3 and 5.4 as :class:`~mreseat_plant.reporting.ComparisonRow` rows.
+    """Thesis Tables 5.3 and 5.4 as :class:`~mreseat_core.comparison.ComparisonRow` rows.
 
     Quantities per case (PSO-FNN, ON-OFF, Passive, and the extra "PSO-FNN (thesis alpha,
     beta)"): ``head_aw_m_s2`` (the tables' "Weighted rms"), ``reduction_pct`` (against

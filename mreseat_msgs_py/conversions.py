@@ -2,7 +2,7 @@
 
 This is the only place that knows message layouts (see :mod:`mreseat_msgs_py.topics` for the
 contract). Every ``*_from_msg`` validates what it reads and raises
-:class:`~mreseat_plant.errors.ParameterError` naming the bad field, so a node can count and
+:class:`~mreseat_core.errors.ParameterError` naming the bad field, so a node can count and
 log a malformed message instead of crashing. Times are int nanoseconds here (the ROS boundary)
 and float seconds in the libraries.
 """
@@ -24,9 +24,9 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from mreseat_control.base import Measurement, measurement_factory
+from mreseat_core.errors import ParameterError
+from mreseat_core.interfaces import Measurement, measurement_factory
 from mreseat_msgs_py.topics import FLOOR_JOINT, STATE_JOINTS
-from mreseat_plant.errors import ParameterError
 
 __all__ = [
     "FloorChunk",
@@ -258,7 +258,7 @@ class SuspensionState:
     coil_current_a: float
 
     def measurement(self, rate_hz: float | None = None) -> Measurement:
-        """The controller's view (:class:`mreseat_control.base.Measurement`).
+        """The controller's view (:class:`mreseat_core.interfaces.Measurement`).
 
         With the plant rate ``rate_hz`` [Hz] the time is ``k / rate_hz`` for the sample index
         ``k`` of the stamp, the value the offline simulation uses (``stamp_ns * 1e-9`` can

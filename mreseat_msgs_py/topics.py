@@ -17,7 +17,8 @@ Only standard message types from ``common_interfaces`` (Jazzy) are used:
   on ``floor/trajectory``: one joint ``floor``, one point per plant step with ``positions``,
   ``velocities``, ``accelerations`` and ``time_from_start``. The excitation streams it ahead of
   the plant into a bounded buffer keyed by time, so it costs no hop per simulated step;
-- the plant's per-step state (what the controller sees, :class:`mreseat_control.base.Measurement`)
+- the plant's per-step state (what the controller sees,
+  :class:`mreseat_core.interfaces.Measurement`)
   is one ``trajectory_msgs/JointTrajectory`` with a single point on ``suspension/state``: one
   message per step keeps the lock-step loop at three hops and every field of a step atomic.
   ``control_msgs/JointTrajectoryControllerState`` uses a ``JointTrajectoryPoint`` the same way

@@ -39,7 +39,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
-from mreseat_control.base import Measurement
+from mreseat_core.errors import ParameterError
+from mreseat_core.interfaces import Measurement
 from mreseat_msgs_py.conversions import (
     FloorChunk,
     SuspensionState,
@@ -49,7 +50,6 @@ from mreseat_msgs_py.conversions import (
     measurement_from_values,
     state_to_msg,
 )
-from mreseat_plant.errors import ParameterError
 
 __all__ = [
     "current_from_cdr",

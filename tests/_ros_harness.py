@@ -63,7 +63,7 @@ def launch(launch_file: str, args: dict[str, Any], env: dict[str, str], *,
 
     The run is bounded: after ``timeout_s`` the process group is killed and the test fails.
     """
-    cmd = [sys.executable, "-m", "mreseat_plant", "launch", str(LAUNCH_DIR / launch_file),
+    cmd = [sys.executable, "-m", "mreseat", "launch", str(LAUNCH_DIR / launch_file),
            *(f"{k}:={v}" for k, v in args.items()), "--json", "--timeout-s", str(timeout_s - 10)]
     if single_process:
         cmd.append("--single-process")

@@ -1,4 +1,4 @@
-"""Bag reading and resampling (mreseat_plant.bags) against bags written by other tools.
+"""Bag reading and resampling (mreseat.bags) against bags written by other tools.
 
 Bags are written here with ``rosbags`` (sqlite3 and MCAP storage) and with ``mcap_ros2``'s
 writer (bare .mcap), i.e. not by mreseat, and read back through ``read_series``. Resampling
@@ -15,14 +15,14 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from mreseat_plant.bags import (
+from mreseat.bags import (
     ReplayConfig,
     bag_info,
     load_floor_acceleration,
     read_series,
     resample,
 )
-from mreseat_plant.errors import BagError, ParameterError
+from mreseat_core.errors import BagError, ParameterError
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 FS_HZ = 200.0
@@ -166,8 +166,8 @@ def test_bag_errors_name_the_problem(tmp_path: Path, accel: np.ndarray) -> None:
 def test_bag_cli_info_and_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     import json
 
-    from mreseat_plant.cli import main
-    from mreseat_plant.iso2631.evaluation import evaluate
+    from mreseat.cli import main
+    from mreseat_iso2631.evaluation import evaluate
 
     n = 3000  # 3 s at 1 kHz: enough for the 1 s running rms of MTVV
     t = np.arange(n) / 1000.0

@@ -7,14 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from mreseat_control.base import Measurement
 from mreseat_control.scheduled import (
     DominantFrequencyEstimator,
     EstimatorParameters,
     ScheduledController,
 )
 from mreseat_control.stiffness_switching import StiffnessSwitchingController
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
+from mreseat_core.interfaces import Measurement
 
 
 def meas(t: float = 0.0, *, floor: float = 0.0, vr: float = 0.0, defl: float = 0.0,

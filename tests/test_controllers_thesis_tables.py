@@ -7,13 +7,13 @@ from pathlib import Path
 
 import pytest
 
+from mreseat.cli import main
 from mreseat_control.passive import PassiveController
 from mreseat_control.psofnn import load_parameters
 from mreseat_control.skyhook import SkyhookController
 from mreseat_control.thesis_tables import THESIS_TABLES, format_thesis_layout
-from mreseat_plant.cli import main
+from mreseat_core.comparison import ComparisonRow
 from mreseat_plant.excitation.profiles import make_excitation
-from mreseat_plant.reporting import ComparisonRow
 from mreseat_plant.simulation.core import simulate
 from mreseat_plant.simulation.metrics import compute_metrics
 

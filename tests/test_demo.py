@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from mreseat_plant.cli import main
+from mreseat.cli import main
 
 
 def test_demo_json_rows_of_tables_3_5_and_5_3(capsys: pytest.CaptureFixture[str]) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
 from mreseat_plant.excitation import from_acceleration, integrate_acceleration
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
 from mreseat_plant.excitation import (
     BELL412_AMPLITUDES_G,
     BELL412_FREQS_HZ,
@@ -128,7 +128,7 @@ def test_floor_sample_accepts_finite_numbers_and_names_a_bad_value() -> None:
     import numpy as np
     import pytest
 
-    from mreseat_plant.errors import ParameterError
+    from mreseat_core.errors import ParameterError
     from mreseat_plant.excitation.profiles import FloorSample
 
     for good in ((0.0, 1e-3, -2.0, 9.81), (1, 0, 0, 0), (np.float64(0.5), 0.0, 0.0, 0.0)):

@@ -17,12 +17,12 @@ import math
 import numpy as np
 import pytest
 
-from mreseat_control.base import Measurement, OfflineStepController
 from mreseat_control.fnn import FnnParameters, MamdaniFnn
 from mreseat_control.psofnn import PsoFnnController
 from mreseat_control.scheduled import DominantFrequencyEstimator, ScheduledController
 from mreseat_control.skyhook import SkyhookController
-from mreseat_plant.errors import ParameterError, SimulationError
+from mreseat_core.errors import ParameterError, SimulationError
+from mreseat_core.interfaces import Measurement, OfflineStepController
 from mreseat_plant.excitation.profiles import make_excitation
 from mreseat_plant.simulation import SimulationConfig, default_plant_for, simulate
 from mreseat_plant.simulation.coil import CoilDriverParameters

@@ -16,7 +16,7 @@ from mreseat_control.fnn import (
     fwhm_sigma,
     output_batch,
 )
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
 
 # Thesis Table 5.2, typed in again from the thesis text (rows v_r NB..PB, columns a4 NB..PB).
 TABLE_5_2 = [

@@ -10,8 +10,8 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from mreseat_plant.cli import main
-from mreseat_plant.iso2631.weighting import weighting_magnitude
+from mreseat.cli import main
+from mreseat_iso2631.weighting import weighting_magnitude
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 FS_HZ = 1000.0

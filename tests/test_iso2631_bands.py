@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.iso2631 import (
+from mreseat_core.errors import ParameterError
+from mreseat_iso2631 import (
     band_sum_rms,
     third_octave_bands,
     third_octave_rms,

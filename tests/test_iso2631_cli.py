@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mreseat_plant.cli import main
-from mreseat_plant.iso2631 import evaluate, weighting_magnitude
+from mreseat.cli import main
+from mreseat_iso2631 import evaluate, weighting_magnitude
 
 
 def test_weights_json(capsys: pytest.CaptureFixture[str]) -> None:
@@ -111,8 +111,8 @@ def test_filter_error_json(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_sample_rate_from_time_axis() -> None:
     """Uniform axis -> 1/dt; a non-increasing axis is refused with the offending step."""
-    from mreseat_plant.errors import ParameterError
-    from mreseat_plant.iso2631.sources import sample_rate_from_time
+    from mreseat_core.errors import ParameterError
+    from mreseat_iso2631.sources import sample_rate_from_time
 
     assert sample_rate_from_time(np.arange(100) / 250.0) == pytest.approx(250.0, rel=1e-12)
     with pytest.raises(ParameterError, match=r"not strictly increasing \(step -0.5 s after "

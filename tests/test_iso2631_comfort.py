@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.iso2631 import comfort_label, comfort_reactions
+from mreseat_core.errors import ParameterError
+from mreseat_iso2631 import comfort_label, comfort_reactions
 
 
 @pytest.mark.parametrize(("aw", "expected"), [

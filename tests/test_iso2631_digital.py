@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import scipy.signal as sig
 
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.iso2631 import (
+from mreseat_core.errors import ParameterError
+from mreseat_iso2631 import (
     analog_ba,
     apply_weighting,
     digital_error,

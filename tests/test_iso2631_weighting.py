@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import scipy.signal as sig
 
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.iso2631 import (
+from mreseat_core.errors import ParameterError
+from mreseat_iso2631 import (
     WEIGHTINGS,
     WeightingParameters,
     analog_ba,

@@ -12,13 +12,13 @@ from pathlib import Path
 import pytest
 import yaml
 
-from mreseat_plant.errors import ConfigError
-from mreseat_plant.launcher.description import (
+from mreseat.launcher.description import (
     ExecutableAction,
     NodeAction,
     find_package_share,
     parse_launch_file,
 )
+from mreseat_core.errors import ConfigError
 
 LAUNCH = Path(__file__).resolve().parents[1] / "ros_ws" / "src" / "mreseat" / "launch"
 

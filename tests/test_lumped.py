@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mreseat_plant.errors import ConfigError, ParameterError
+from mreseat_core.errors import ConfigError, ParameterError
 from mreseat_plant.models.human import HumanParameters, human_model
 from mreseat_plant.models.lumped import BASE, Element, LumpedModel
 from mreseat_plant.models.seat import mre_seat_model, passive_seat_model
@@ -139,7 +139,7 @@ def test_occupant_yaml_round_trip(tmp_path) -> None:  # type: ignore[no-untyped-
 
 
 def test_cli_help_lists_every_subcommand(capsys: pytest.CaptureFixture[str]) -> None:
-    from mreseat_plant.cli import SUBCOMMAND_MODULES, main
+    from mreseat.cli import SUBCOMMAND_MODULES, main
 
     with pytest.raises(SystemExit) as exit_info:
         main(["--help"])
@@ -153,7 +153,7 @@ def test_cli_help_lists_every_subcommand(capsys: pytest.CaptureFixture[str]) -> 
 def test_cli_human_json(capsys: pytest.CaptureFixture[str]) -> None:
     import json
 
-    from mreseat_plant.cli import main
+    from mreseat.cli import main
 
     assert main(["human", "--freq", "0.01", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.mre.isolator_design import DesignLimits, _constraints, design_isolator
+from mreseat_core.errors import ParameterError
+from mreseat_design.isolator_design import DesignLimits, _constraints, design_isolator
 from mreseat_plant.mre.magnetic_circuit import (
     TABLE_4_3_GEOMETRY,
     TABLE_4_3_TURNS_PER_COIL,

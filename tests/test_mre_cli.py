@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from mreseat_plant.cli import main
+from mreseat.cli import main
 from mreseat_plant.mre.isolator import load_isolator_file
 
 REQUIRED = {"b_per_current_t_per_a", "turns", "k_eq_0a_n_per_m", "k_eq_2a_n_per_m",

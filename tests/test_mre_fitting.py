@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mreseat_plant.errors import ConfigError
+from mreseat_core.errors import ConfigError
 from mreseat_plant.mre.fitting import fit_material, fit_material_csv, read_moduli_csv
 from mreseat_plant.mre.material import TABLE_4_1_STRAIN_15, TABLE_4_2_STRAIN_30
 

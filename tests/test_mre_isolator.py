@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mreseat_plant.errors import ConfigError, ParameterError
+from mreseat_core.errors import ConfigError, ParameterError
 from mreseat_plant.mre.isolator import (
     MreIsolator,
     default_isolator,

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
 from mreseat_plant.mre.material import (
     TABLE_4_1_STRAIN_15,
     TABLE_4_2_STRAIN_30,

@@ -9,7 +9,7 @@ import pytest
 import scipy.signal
 from scipy.optimize import brentq
 
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
 from mreseat_plant.models.human import HEAD
 from mreseat_plant.mre.isolator import default_isolator
 from mreseat_plant.mre.suspension import (

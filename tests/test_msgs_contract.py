@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from rosbags.typesys import Stores, get_typestore
 
+from mreseat_core.errors import ParameterError
 from mreseat_msgs_py.topics import STATE_JOINTS, TOPICS, markdown_table
-from mreseat_plant.errors import ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
 ROS_MODULES = {
@@ -155,10 +155,10 @@ def test_core_import_walk_module_list_is_importable() -> None:
 
 def test_node_graph_doc_contains_the_generated_tables() -> None:
     pytest.importorskip("rclpy")
-    from mreseat_plant.nodes.docs import all_tables
+    from mreseat.nodes.docs import all_tables
 
     doc = (ROOT / "docs" / "node_graph.md").read_text()
-    assert all_tables() in doc, "regenerate with: python -m mreseat_plant.nodes.docs"
+    assert all_tables() in doc, "regenerate with: python -m mreseat.nodes.docs"
 
 
 def test_measurement_from_state_msg_equals_state_from_msg_measurement() -> None:

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from mreseat_plant.cli import main
-from mreseat_plant.design.passive import (
+from mreseat.cli import main
+from mreseat_core.errors import ParameterError
+from mreseat_design.passive import (
     STIFFNESS_LOWER_BOUNDS_N_PER_M,
     TABLE_3_5,
     WEIGHTING_CASES,
@@ -23,8 +24,7 @@ from mreseat_plant.design.passive import (
     table_3_5_rows,
     third_octave_bands,
 )
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.iso2631.weighting import weighting_magnitude
+from mreseat_iso2631.weighting import weighting_magnitude
 from mreseat_plant.models.human import (
     HEAD,
     HumanParameters,
@@ -327,7 +327,7 @@ def test_cli_design_passive_bad_starts(capsys: pytest.CaptureFixture[str]) -> No
 @pytest.mark.slow
 def test_figures_are_written(designs: dict[tuple[str, int], PassiveSeatDesign],
                              tmp_path: Path) -> None:
-    from mreseat_plant.design.figures import write_chapter_2_3_figures
+    from mreseat_design.passive_figures import write_chapter_2_3_figures
 
     paths = write_chapter_2_3_figures(tmp_path, designs)
     assert len(paths) == 7

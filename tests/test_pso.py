@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from mreseat_control.pso import PsoOptions, inertia_weight, minimize
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
 
 
 def sphere(x: np.ndarray) -> np.ndarray:

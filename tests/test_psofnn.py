@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from mreseat_control.base import Measurement
 from mreseat_control.fnn import FnnParameters
 from mreseat_control.psofnn import (
     PSOFNN_SCHEMA_VERSION,
@@ -18,7 +17,8 @@ from mreseat_control.psofnn import (
     save_parameters,
 )
 from mreseat_control.scheduled import EstimatorParameters
-from mreseat_plant.errors import ConfigError
+from mreseat_core.errors import ConfigError
+from mreseat_core.interfaces import Measurement
 
 
 class ConstMap:
@@ -177,7 +177,7 @@ def test_split_command_then_finish_step_equals_step(learning: bool) -> None:
     step() to the last bit: every command, the final weights, the desired current; also
     when finish_step is skipped (the next command finishes the pending step first) and
     across reset()."""
-    from mreseat_control.base import SplitStepController
+    from mreseat_core.interfaces import SplitStepController
 
     dt = 1e-3
     params = PsoFnnParameters()

@@ -6,9 +6,9 @@ import dataclasses
 
 import pytest
 
-from mreseat_control.base import Measurement
+from mreseat_core.interfaces import Measurement
+from mreseat_core.records import positional_constructor
 from mreseat_plant.excitation import make_excitation
-from mreseat_plant.records import positional_constructor
 from mreseat_plant.simulation import PlantStepper
 from mreseat_plant.simulation.stepper import StepOutputs
 

@@ -23,14 +23,14 @@ pytest.importorskip("rclpy")
 
 from _ros_harness import ROOT, launch, ros_env, start, stop
 
-from mreseat_control.registry import controller_names, make_controller
-from mreseat_plant.bags import (
+from mreseat.bags import (
     ReplayConfig,
     bag_info,
     load_floor,
     read_recording,
     read_series,
 )
+from mreseat_control.registry import controller_names, make_controller
 from mreseat_plant.excitation.profiles import make_excitation
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.core import simulate
@@ -220,7 +220,7 @@ def test_realtime_mode_keeps_simulated_time_on_the_wall_clock(tmp_path: Path) ->
 
 def test_run_default_graph_returns_the_recorded_bag(tmp_path: Path) -> None:
     """The entry point of ``mreseat demo``: run, return the bag, read it back."""
-    from mreseat_plant.launcher.demo import read_demo_bag, run_default_graph
+    from mreseat.launcher.demo import read_demo_bag, run_default_graph
 
     bag = run_default_graph(tmp_path, controller="passive", duration_s=0.5, bag_name="demo")
     assert bag == tmp_path / "demo"
@@ -241,7 +241,7 @@ def test_sigint_stops_every_node_and_closes_the_bag(tmp_path: Path) -> None:
     from _ros_harness import LAUNCH_DIR, wait_for
 
     env = ros_env()
-    cmd = [sys.executable, "-m", "mreseat_plant", "launch",
+    cmd = [sys.executable, "-m", "mreseat", "launch",
            str(LAUNCH_DIR / "scenario.launch.yaml"), "controller:=skyhook", "duration_s:=600",
            f"bag_dir:={tmp_path}", "bag_name:=stopped", "--timeout-s", "120"]
     proc = subprocess.Popen(cmd, env=env, cwd=ROOT, start_new_session=True,

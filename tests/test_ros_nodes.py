@@ -21,12 +21,12 @@ from rclpy.qos import QoSProfile  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 
+from mreseat_core.errors import ParameterError  # noqa: E402
 from mreseat_msgs_py.conversions import (  # noqa: E402
     SuspensionState,
     diagnostics_from_msg,
     state_to_msg,
 )
-from mreseat_plant.errors import ParameterError  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -43,8 +43,8 @@ def _spin_until(executor: Any, predicate: Any, timeout_s: float) -> bool:
 def test_controller_and_coil_driver_survive_bad_messages(context: Any) -> None:
     from rclpy.experimental import EventsExecutor
 
-    from mreseat_control.nodes.controller_node import ControllerNode
-    from mreseat_plant.nodes.coil_driver_node import CoilDriverNode
+    from mreseat.nodes.coil_driver_node import CoilDriverNode
+    from mreseat.nodes.controller_node import ControllerNode
 
     params = ["--ros-args", "-p", "controller:=skyhook", "-p", "diagnostics_period_s:=0.2"]
     controller = ControllerNode(context=context, cli_args=params, use_global_arguments=False)
@@ -91,8 +91,8 @@ def test_controller_and_coil_driver_survive_bad_messages(context: Any) -> None:
 
 
 def test_invalid_parameters_raise_with_the_value(context: Any) -> None:
-    from mreseat_plant.nodes.coil_driver_node import CoilDriverNode
-    from mreseat_plant.nodes.plant_node import PlantNodeParameters
+    from mreseat.nodes.coil_driver_node import CoilDriverNode
+    from mreseat.nodes.plant_node import PlantNodeParameters
 
     with pytest.raises(ParameterError, match=r"time_mode='sometimes' is invalid"):
         PlantNodeParameters(time_mode="sometimes")
@@ -102,7 +102,7 @@ def test_invalid_parameters_raise_with_the_value(context: Any) -> None:
 
 
 def test_string_array_parameter_selects_recorded_topics(context: Any, tmp_path: Any) -> None:
-    from mreseat_plant.nodes.recorder_node import RecorderNode
+    from mreseat.nodes.recorder_node import RecorderNode
 
     recorder = RecorderNode(context=context, use_global_arguments=False, cli_args=[
         "--ros-args", "-p", f"output_dir:={tmp_path}", "-p", "bag_name:=sel",
@@ -122,8 +122,8 @@ def test_recorder_fast_bag_write_is_byte_identical(tmp_path: Any) -> None:
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
-    from mreseat_plant.bags import bag_info
-    from mreseat_plant.nodes.recorder_node import bag_write_function
+    from mreseat.bags import bag_info
+    from mreseat.nodes.recorder_node import bag_write_function
 
     rng = random.Random(3)
     store = get_typestore(Stores.ROS2_JAZZY)
@@ -151,14 +151,14 @@ def test_recorder_fast_bag_write_is_byte_identical(tmp_path: Any) -> None:
 def test_plant_state_bytes_are_the_documented_state() -> None:
     """The plant's per-step serialization is state_to_cdr(state_from_outputs(...)), the
     documented content of suspension/state (its joints picked by name)."""
-    from mreseat_msgs_py.wire import state_to_cdr
-    from mreseat_plant.excitation import make_excitation
-    from mreseat_plant.nodes.plant_node import (
+    from mreseat.nodes.plant_node import (
         PlantNodeParameters,
         build_stepper,
         state_cdr_from_outputs,
         state_from_outputs,
     )
+    from mreseat_msgs_py.wire import state_to_cdr
+    from mreseat_plant.excitation import make_excitation
 
     exc = make_excitation("bell412-noise", 0.01, 1000.0, seed=3)
     stepper = build_stepper(PlantNodeParameters())
@@ -182,7 +182,7 @@ def test_controller_node_deferred_finish_gives_the_step_commands(context: Any) -
 
     import numpy as np
 
-    from mreseat_control.nodes.controller_node import ControllerNode
+    from mreseat.nodes.controller_node import ControllerNode
     from mreseat_control.registry import make_controller
     from mreseat_msgs_py.wire import current_from_cdr, state_values_to_cdr
 
@@ -233,8 +233,8 @@ def test_realtime_pairing_survives_a_state_the_controller_never_got(context: Any
     """FIFO pairing of commands with states: states left unanswered beyond
     pairing_horizon_s are dropped and counted, so a lost state does not add its age to
     every later latency."""
+    from mreseat.nodes.plant_node import PlantNode
     from mreseat_msgs_py.wire import current_to_cdr
-    from mreseat_plant.nodes.plant_node import PlantNode
 
     node = PlantNode(context=context, use_global_arguments=False, cli_args=[
         "--ros-args", "-p", "time_mode:=realtime", "-p", "pairing_horizon_s:=0.05"])

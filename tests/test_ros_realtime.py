@@ -27,14 +27,14 @@ rclpy = pytest.importorskip("rclpy")
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 
-from mreseat_plant.errors import ParameterError  # noqa: E402
+from mreseat_core.errors import ParameterError  # noqa: E402
 from tests._ros_harness import ROOT, launch, ros_env  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
 
 def test_scheduling_parameters_reject_a_cpu_this_machine_lacks() -> None:
-    from mreseat_plant.nodes.runtime import SchedulingParameters
+    from mreseat.nodes.runtime import SchedulingParameters
 
     cpus = os.cpu_count() or 1
     with pytest.raises(ParameterError, match=rf"cpu_affinity=\[0, {cpus}\] names CPU\(s\) "
@@ -44,7 +44,7 @@ def test_scheduling_parameters_reject_a_cpu_this_machine_lacks() -> None:
 
 _PROBE = r"""
 import json, os, sys, rclpy
-from mreseat_plant.nodes.coil_driver_node import CoilDriverNode
+from mreseat.nodes.coil_driver_node import CoilDriverNode
 rclpy.init(args=sys.argv[1:])
 node = CoilDriverNode()
 before = sorted({os.sched_getscheduler(t) for t in map(int, os.listdir("/proc/self/task"))})
@@ -105,7 +105,7 @@ def test_realtime_floor_stream_waits_for_the_plant_not_the_first_subscriber(
     plant arrives, the chunks it needs would have left the transient-local history."""
     from rclpy.experimental import EventsExecutor
 
-    from mreseat_plant.nodes.excitation_node import ExcitationNode
+    from mreseat.nodes.excitation_node import ExcitationNode
 
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -155,7 +155,7 @@ def test_realtime_latencies_are_paired_state_by_state(tmp_path: Path, pacing: st
     s = json.loads((tmp_path / "s.json").read_text())
     assert s["steps"] == 2000
     assert 1.9 <= s["wall_s"] <= 2.5  # paced by the wall clock, not run flat out
-    from mreseat_plant.bags import bag_info
+    from mreseat.bags import bag_info
 
     topics = bag_info(tmp_path / "rt")["topics"]
     assert topics["/suspension/state"]["count"] == 2000
@@ -170,7 +170,7 @@ def test_realtime_latencies_are_paired_state_by_state(tmp_path: Path, pacing: st
 
 def test_busy_pacing_refuses_a_fifo_priority(context: Any) -> None:
     """A SCHED_FIFO thread that never sleeps would starve the process: refused, named."""
-    from mreseat_plant.nodes.plant_node import PlantNode
+    from mreseat.nodes.plant_node import PlantNode
 
     with pytest.raises(ParameterError, match=r"realtime_pacing='busy' with thread_priority=50"):
         PlantNode(context=context, use_global_arguments=False, cli_args=[
@@ -185,7 +185,7 @@ def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch
     0.1 s wait) and the executor still delivers messages."""
     from std_msgs.msg import Float64
 
-    from mreseat_plant.nodes.runtime import GraphNode, spin_nodes
+    from mreseat.nodes.runtime import GraphNode, spin_nodes
 
     assert not rclpy.ok()  # spin_nodes runs on the default context, as the nodes' processes
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -234,7 +234,7 @@ def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch
         rclpy.try_shutdown()
     assert node.polls > 2000  # a blocking loop would poll a handful of times in 0.5 s
     assert len(node.got) >= 1
-    from mreseat_plant.nodes.runtime import IDLE_JOB_MAX_WAIT_S
+    from mreseat.nodes.runtime import IDLE_JOB_MAX_WAIT_S
 
     # a job deferred while the node is busy waits (but at most IDLE_JOB_MAX_WAIT_S + a poll)
     waited = node.ran["while busy"] - node.queued["while busy"]

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from mreseat_plant.cli import main
+from mreseat.cli import main
 
 KEYS = {"head_aw_m_s2", "head_mtvv_m_s2", "head_vdv_m_s175", "head_rms_m_s2", "head_peak_m_s2",
         "mre_strain_peak", "mean_current_a", "current_sq_mean_a2"}

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from mreseat_plant.errors import ParameterError, SimulationError
+from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_plant.simulation import CoilDriverParameters, IdealCoilDriver, LagCoilDriver
 
 

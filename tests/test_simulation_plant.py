@@ -7,7 +7,7 @@ import pytest
 import scipy.signal
 
 from mreseat_control.passive import PassiveController
-from mreseat_plant.errors import ParameterError, SimulationError
+from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_plant.excitation import harmonic, make_excitation
 from mreseat_plant.models.seat import mre_seat_model
 from mreseat_plant.simulation import (

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from mreseat_control.base import Measurement
 from mreseat_control.passive import PassiveController
 from mreseat_control.skyhook import SkyhookController
-from mreseat_plant.errors import ParameterError, SimulationError
+from mreseat_core.errors import ParameterError, SimulationError
+from mreseat_core.interfaces import Measurement
 from mreseat_plant.excitation import FloorSample, harmonic, make_excitation
 from mreseat_plant.simulation import (
     CoilDriverParameters,

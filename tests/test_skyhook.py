@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mreseat_control.base import Controller, Measurement
 from mreseat_control.passive import PassiveController
 from mreseat_control.registry import controller_names, make_controller
 from mreseat_control.skyhook import SkyhookController, skyhook_on
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
+from mreseat_core.interfaces import Controller, Measurement
 from mreseat_plant.simulation import BatchMeasurement, SwitchingController
 
 

@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.iso2631.wan1985 import (
+from mreseat_core.errors import ParameterError
+from mreseat_iso2631.wan1985 import (
     REFERENCE_ACCEL_M_S2,
     WAN1985,
     boundary_accel_m_s2,
     weighting_factor,
 )
-from mreseat_plant.iso2631.weighting import available_weightings, weighting_magnitude
+from mreseat_iso2631.weighting import available_weightings, weighting_magnitude
 
 # ISO 2631-1:1985 Table 1, fatigue-decreased proficiency boundary, z-axis, 8 h exposure [m/s^2]
 # (the standard's rounded R10 values of the straight-line boundary).

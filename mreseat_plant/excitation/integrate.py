@@ -33,8 +33,8 @@ import numpy as np
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.validation import require_finite_array, require_positive
+from mreseat_core.errors import ParameterError
+from mreseat_core.validation import require_finite_array, require_positive
 
 __all__ = ["DEFAULT_HIGHPASS_HZ", "integrate_acceleration"]
 

@@ -48,9 +48,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
+from mreseat_core.validation import require_finite_array, require_non_negative, require_positive
 from mreseat_plant.excitation.integrate import DEFAULT_HIGHPASS_HZ, integrate_acceleration
-from mreseat_plant.validation import require_finite_array, require_non_negative, require_positive
 
 __all__ = [
     "BELL412_AMPLITUDES_G",

@@ -21,9 +21,9 @@ import numpy as np
 import yaml
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_plant.errors import ConfigError, ParameterError
+from mreseat_core.errors import ConfigError, ParameterError
+from mreseat_core.validation import require_finite_array, require_positive
 from mreseat_plant.models.lumped import BASE, Element, LumpedModel
-from mreseat_plant.validation import require_finite_array, require_positive
 
 __all__ = [
     "HEAD",

@@ -29,8 +29,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.validation import require_finite_array, require_non_negative, require_positive
+from mreseat_core.errors import ParameterError
+from mreseat_core.validation import require_finite_array, require_non_negative, require_positive
 
 __all__ = ["BASE", "Element", "LumpedModel", "Matrices", "StateSpace"]
 

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mreseat_core.validation import require_non_negative, require_positive
 from mreseat_plant.models.human import LOWER_TORSO, HumanParameters, human_model
 from mreseat_plant.models.lumped import BASE, Element, LumpedModel
-from mreseat_plant.validation import require_non_negative, require_positive
 
 __all__ = [
     "CONNECTOR",

@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import least_squares
 
-from mreseat_plant.errors import ConfigError, ParameterError
+from mreseat_core.errors import ConfigError, ParameterError
 from mreseat_plant.mre.material import TABLE_4_1_STRAIN_15, MreMaterial
 
 __all__ = ["CSV_COLUMNS", "MaterialFit", "fit_material", "fit_material_csv", "read_moduli_csv"]

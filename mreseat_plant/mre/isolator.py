@@ -29,10 +29,10 @@ import numpy as np
 import yaml
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_plant.errors import ConfigError, ParameterError
+from mreseat_core.errors import ConfigError, ParameterError
+from mreseat_core.validation import require_positive
 from mreseat_plant.models.seat import MreSeatParameters
 from mreseat_plant.mre.material import TABLE_4_1_STRAIN_15, MreMaterial
-from mreseat_plant.validation import require_positive
 
 __all__ = [
     "ISOLATOR_SCHEMA",

@@ -35,8 +35,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from mreseat_plant.errors import ParameterError
-from mreseat_plant.validation import require_positive
+from mreseat_core.errors import ParameterError
+from mreseat_core.validation import require_positive
 
 __all__ = [
     "AWG_DIAMETERS_MM",

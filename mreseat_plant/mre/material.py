@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
 
 __all__ = [
     "CHARACTERISED_FREQ_RANGE_HZ",

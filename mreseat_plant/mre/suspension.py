@@ -23,12 +23,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
+from mreseat_core.validation import require_finite_array
 from mreseat_plant.models.human import HEAD, HumanParameters
 from mreseat_plant.models.lumped import LumpedModel
 from mreseat_plant.models.seat import MRE_ELEMENT, SEAT, MreSeatParameters, mre_seat_model
 from mreseat_plant.mre.isolator import MreIsolator
-from mreseat_plant.validation import require_finite_array
 
 __all__ = [
     "BEST_CURRENT_CRITERION",

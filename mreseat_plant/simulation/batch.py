@@ -1,6 +1,6 @@
 """Vectorised measurements and controllers for many parallel plants (PSO training).
 
-:class:`BatchMeasurement` is :class:`mreseat_control.base.Measurement` with every field an
+:class:`BatchMeasurement` is :class:`mreseat_core.interfaces.Measurement` with every field an
 array over plants (or over speculated samples, in the switching fast path). A
 :class:`BatchController` maps one to an array of current commands.
 """
@@ -13,14 +13,14 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from mreseat_control.base import Measurement
+from mreseat_core.interfaces import Measurement
 
 __all__ = ["BatchController", "BatchMeasurement", "SwitchingController"]
 
 
 @dataclass(frozen=True, slots=True)
 class BatchMeasurement:
-    """:class:`~mreseat_control.base.Measurement` fields as arrays of equal shape."""
+    """:class:`~mreseat_core.interfaces.Measurement` fields as arrays of equal shape."""
 
     time_s: NDArray[np.float64]
     head_accel_m_per_s2: NDArray[np.float64]
@@ -36,7 +36,7 @@ class BatchMeasurement:
         return int(np.size(self.head_accel_m_per_s2))
 
     def item(self, index: int) -> Measurement:
-        """The scalar :class:`~mreseat_control.base.Measurement` of one entry."""
+        """The scalar :class:`~mreseat_core.interfaces.Measurement` of one entry."""
         return Measurement(*(float(np.broadcast_to(getattr(self, name),
                                                    self.head_accel_m_per_s2.shape)[index])
                              for name in self.__slots__))  # type: ignore[attr-defined]
@@ -61,7 +61,7 @@ class BatchController(Protocol):
 class SwitchingController(Protocol):
     """A stateless controller choosing one of a few fixed currents from the measurement.
 
-    Implementing it (besides :class:`mreseat_control.base.Controller`) lets
+    Implementing it (besides :class:`mreseat_core.interfaces.Controller`) lets
     :func:`~mreseat_plant.simulation.core.simulate` use the event-driven fast path: it
     evaluates the rule on many speculated samples at once and only steps where the
     choice changes. ``select_level`` must give the same choice as ``step`` would.

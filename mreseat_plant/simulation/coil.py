@@ -24,8 +24,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from mreseat_plant.errors import ParameterError, SimulationError
-from mreseat_plant.validation import require_non_negative, require_positive
+from mreseat_core.errors import ParameterError, SimulationError
+from mreseat_core.validation import require_non_negative, require_positive
 
 __all__ = [
     "CoilDriver",

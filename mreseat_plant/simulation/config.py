@@ -6,10 +6,10 @@ import math
 from dataclasses import dataclass, field
 from functools import lru_cache
 
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
+from mreseat_core.validation import require_non_negative, require_positive
 from mreseat_plant.simulation.coil import CoilDriverParameters
 from mreseat_plant.simulation.plant import DISCRETISATIONS, DiscretePlant
-from mreseat_plant.validation import require_non_negative, require_positive
 
 __all__ = [
     "DEFAULT_MRE_FREQ_HZ",

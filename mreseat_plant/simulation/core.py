@@ -8,7 +8,7 @@ exact reformulation of it for a special case:
 ``engine="lean"``
     The same loop and arithmetic for an ideal coil and a fixed MRE frequency (any
     control delay), with the bookkeeping cut down, and the controller's
-    ``offline_step`` hook (:class:`mreseat_control.base.OfflineStepController`) used
+    ``offline_step`` hook (:class:`mreseat_core.interfaces.OfflineStepController`) used
     when it has one instead of a ``Measurement`` per step. Bit-for-bit equal to
     ``"step"`` (``tests/test_fast_closed_loop.py``).
 ``engine="constant"``
@@ -42,8 +42,8 @@ import numpy as np
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_control.base import Controller, measurement_factory
-from mreseat_plant.errors import ParameterError, SimulationError
+from mreseat_core.errors import ParameterError, SimulationError
+from mreseat_core.interfaces import Controller, measurement_factory
 from mreseat_plant.excitation.profiles import FloorExcitation
 from mreseat_plant.simulation.batch import BatchController, BatchMeasurement, SwitchingController
 from mreseat_plant.simulation.coil import make_coil_driver
@@ -490,8 +490,8 @@ def _run_lean(plant: DiscretePlant, excitation: FloorExcitation, controller: Con
     writes ``[z[k+1], a_head, a_seat]`` straight into the next row of the work array
     (whose ``u[k+1]`` entries are then restored), the level is looked up in a per-run
     dict by its integer current key, and a controller with ``offline_step``
-    (:class:`mreseat_control.base.OfflineStepController`) is called with plain floats
-    instead of a :class:`~mreseat_control.base.Measurement`.
+    (:class:`mreseat_core.interfaces.OfflineStepController`) is called with plain floats
+    instead of a :class:`~mreseat_core.interfaces.Measurement`.
     """
     stepper = PlantStepper(plant, config)
     n = excitation.n_samples
@@ -799,7 +799,7 @@ def simulate(excitation: FloorExcitation, controller: Controller,
     ----------
     excitation : FloorExcitation
         Floor motion; its sample interval is the plant step.
-    controller : mreseat_control.base.Controller
+    controller : mreseat_core.interfaces.Controller
         Measurements in, current command out (reset before the run).
     config : SimulationConfig, optional
         Realism switches (default: FOH, no delay, ideal coil, fixed 10 Hz MRE frequency).
@@ -819,7 +819,7 @@ def simulate(excitation: FloorExcitation, controller: Controller,
         msg = f"engine={engine!r} is unknown; expected one of {ENGINES}"
         raise ParameterError(msg)
     if not isinstance(controller, Controller):
-        msg = f"controller={controller!r} does not implement mreseat_control.base.Controller"
+        msg = f"controller={controller!r} does not implement mreseat_core.interfaces.Controller"
         raise ParameterError(msg)
     p = _plant_for(plant, cfg, excitation)
     _check_excitation(excitation, p)

@@ -6,9 +6,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from mreseat_plant.iso2631 import evaluate
+from mreseat_core.validation import require_non_negative
+from mreseat_iso2631 import evaluate
 from mreseat_plant.simulation.core import SimulationResult
-from mreseat_plant.validation import require_non_negative
 
 __all__ = ["RunMetrics", "compute_metrics"]
 
@@ -43,7 +43,7 @@ def compute_metrics(result: SimulationResult, *, discard_s: float = 0.0) -> RunM
     """Metrics of a run; ``discard_s`` [s] of the start are left out of every figure.
 
     The weighting filter runs over the whole record first (ISO 2631-1 evaluation via
-    :func:`mreseat_plant.iso2631.evaluate`, which drops ``discard_s`` after filtering).
+    :func:`mreseat_iso2631.evaluate`, which drops ``discard_s`` after filtering).
     """
     discard = require_non_negative("discard_s", discard_s, "s")
     head = result.head_accel_m_per_s2

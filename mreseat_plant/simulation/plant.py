@@ -44,11 +44,11 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
-from mreseat_plant.errors import ParameterError
+from mreseat_core.errors import ParameterError
+from mreseat_core.validation import require_positive
 from mreseat_plant.models.human import HEAD
 from mreseat_plant.models.lumped import BASE, LumpedModel
 from mreseat_plant.models.seat import CONNECTOR, MRE_ELEMENT, SEAT, mre_seat_model
-from mreseat_plant.validation import require_positive
 
 __all__ = [
     "DISCRETISATIONS",

@@ -26,10 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mreseat_control.base import Measurement
-from mreseat_plant.errors import ParameterError, SimulationError
+from mreseat_core.errors import ParameterError, SimulationError
+from mreseat_core.interfaces import Measurement
+from mreseat_core.records import positional_constructor
 from mreseat_plant.excitation.profiles import FloorSample
-from mreseat_plant.records import positional_constructor
 from mreseat_plant.simulation.coil import make_coil_driver
 from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
 from mreseat_plant.simulation.plant import DiscretePlant, LevelMatrices
@@ -108,12 +108,12 @@ class StepOutputs:
     """Frequency [Hz] at which ``G'``, ``G''`` were evaluated for the last step."""
 
     def measurement(self) -> Measurement:
-        """The controller's view of this sample (:class:`mreseat_control.base.Measurement`)."""
+        """The controller's view of this sample (:class:`mreseat_core.interfaces.Measurement`)."""
         return measurement_from_outputs(self)
 
 
 def measurement_from_outputs(outputs: StepOutputs) -> Measurement:
-    """A :class:`~mreseat_control.base.Measurement` from one step's outputs."""
+    """A :class:`~mreseat_core.interfaces.Measurement` from one step's outputs."""
     seat = outputs.dof_names.index("seat")
     return Measurement(
         time_s=outputs.time_s,

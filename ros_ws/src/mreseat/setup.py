@@ -14,11 +14,17 @@ PACKAGE = "mreseat"
 setup(
     name=PACKAGE,
     version="0.1.0",
-    packages=find_packages(include=["mreseat_plant*", "mreseat_control*", "mreseat_msgs_py*"]),
+    packages=find_packages(include=["mreseat_core*", "mreseat_iso2631*", "mreseat_plant*",
+                                    "mreseat_design*", "mreseat_control*", "mreseat_msgs_py*",
+                                    "mreseat", "mreseat.*"]),
     package_data={
         "mreseat_plant": ["py.typed", "data/*.yaml", "data/*.csv"],
         "mreseat_control": ["py.typed", "data/*.yaml", "data/*.json"],
         "mreseat_msgs_py": ["py.typed"],
+        "mreseat_core": ["py.typed"],
+        "mreseat_iso2631": ["py.typed"],
+        "mreseat_design": ["py.typed"],
+        "mreseat": ["py.typed"],
     },
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
@@ -34,11 +40,11 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "plant = mreseat_plant.nodes.plant_node:main",
-            "coil_driver = mreseat_plant.nodes.coil_driver_node:main",
-            "excitation = mreseat_plant.nodes.excitation_node:main",
-            "recorder = mreseat_plant.nodes.recorder_node:main",
-            "controller = mreseat_control.nodes.controller_node:main",
+            "plant = mreseat.nodes.plant_node:main",
+            "coil_driver = mreseat.nodes.coil_driver_node:main",
+            "excitation = mreseat.nodes.excitation_node:main",
+            "recorder = mreseat.nodes.recorder_node:main",
+            "controller = mreseat.nodes.controller_node:main",
         ],
     },
 )

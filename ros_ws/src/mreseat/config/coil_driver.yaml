@@ -1,4 +1,4 @@
-# Simulated coil driver (mreseat_plant/nodes/coil_driver_node.py). A real driver replaces it.
+# Simulated coil driver (mreseat/nodes/coil_driver_node.py). A real driver replaces it.
 /**:
   ros__parameters:
     model: ideal               # ideal (thesis: the command at once) | lag (L/R lag + slew)

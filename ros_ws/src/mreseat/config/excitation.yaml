@@ -1,4 +1,4 @@
-# Excitation node (mreseat_plant/nodes/excitation_node.py).
+# Excitation node (mreseat/nodes/excitation_node.py).
 /**:
   ros__parameters:
     source: synthetic          # synthetic | bag

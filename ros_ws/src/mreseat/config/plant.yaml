@@ -1,4 +1,4 @@
-# Plant node (mreseat_plant/nodes/plant_node.py): the 6-DOF human/seat/MRE simulation.
+# Plant node (mreseat/nodes/plant_node.py): the 6-DOF human/seat/MRE simulation.
 /**:
   ros__parameters:
     rate_hz: 1000.0            # plant step rate [Hz] (thesis section 5.4: 1 kHz)

@@ -1,0 +1,89 @@
+"""``mreseat bag info|evaluate``: inspect bags and evaluate recorded runs (no ROS needed).
+
+``info`` lists the topics, types, message counts and duration of a rosbag2 directory (MCAP
+or sqlite3) or bare ``.mcap`` file. ``evaluate`` gives the ISO 2631-1 summary (Wk, thesis
+Eqs 3-1..3-4) of the head, seat and floor accelerations of a bag recorded from the node
+graph, or of one scalar field of any bag (``--topic``/``--field``, resampled to ``--fs-hz``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+__all__ = ["command_evaluate", "command_info", "register"]
+
+
+def command_info(args: argparse.Namespace) -> int:
+    """Print the bag's topics; 0 on success."""
+    from mreseat.bags import bag_info
+
+    info = bag_info(args.bag)
+    if args.json:
+        print(json.dumps(info))
+        return 0
+    print(f"{info['path']}: {info['message_count']} messages, {info['duration_s']:.3f} s")
+    for topic, entry in sorted(info["topics"].items()):
+        print(f"  {topic:<40} {entry['type']:<40} {entry['count']:>9}")
+    return 0
+
+
+def command_evaluate(args: argparse.Namespace) -> int:
+    """Print the ISO 2631-1 Wk summary of the recorded accelerations; 0 on success."""
+    from mreseat.bag_signal import read_bag_signal
+    from mreseat.bags import read_recording
+    from mreseat_iso2631.evaluation import evaluate
+
+    signals: dict[str, Any] = {}
+    if args.topic:
+        signal = read_bag_signal(args.bag, topic=args.topic, field=args.field, fs_hz=args.fs_hz)
+        fs_hz = signal.fs_hz
+        signals[":".join(signal.source.rsplit(":", 2)[1:])] = signal.accel_m_per_s2
+    else:
+        rec = read_recording(args.bag)
+        fs_hz = rec.fs_hz
+        signals = {
+            "head": rec.head_accel_m_per_s2,
+            "seat": rec.seat_accel_m_per_s2,
+            "floor": rec.floor_accel_m_per_s2,
+        }
+    results = {
+        name: evaluate(values, fs_hz, "Wk", discard_s=args.discard_s).summary()
+        for name, values in signals.items()
+    }
+    if args.json:
+        print(json.dumps({"bag": str(args.bag), "fs_hz": fs_hz, "weighting": "Wk",
+                          "signals": results}))
+        return 0
+    print(f"{args.bag} (Wk, {fs_hz:g} Hz)")
+    for name, summary in results.items():
+        print(f"  {name:<10} aw {summary['aw_m_s2']:.4f} m/s^2  MTVV {summary['mtvv_m_s2']:.4f} "
+              f"m/s^2  VDV {summary['vdv_m_s175']:.4f} m/s^1.75  crest "
+              f"{summary['crest_factor']:.2f}  {summary['comfort']}", file=sys.stdout)
+    return 0
+
+
+def register(subparsers: Any) -> None:
+    """Add ``mreseat bag``."""
+    parser = subparsers.add_parser("bag", help="inspect bags, evaluate recorded runs",
+                                   description=__doc__,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="bag_command", metavar="<bag command>")
+    info = sub.add_parser("info", help="topics, types, counts, duration")
+    info.add_argument("bag", help="rosbag2 directory or .mcap file")
+    info.add_argument("--json", action="store_true", help="one JSON document on stdout")
+    info.set_defaults(func=command_info)
+    ev = sub.add_parser("evaluate", help="ISO 2631-1 Wk summary of a recorded run")
+    ev.add_argument("bag", help="rosbag2 directory or .mcap file")
+    ev.add_argument("--topic", default="", help="evaluate this topic instead of a graph run")
+    ev.add_argument("--field", default=None,
+                    help="scalar field of --topic (default from the message type: "
+                         "accel.linear.z, linear_acceleration.z or data)")
+    ev.add_argument("--fs-hz", type=float, default=None,
+                    help="resampling rate for --topic [Hz] (default: the record's own rate)")
+    ev.add_argument("--discard-s", type=float, default=0.0,
+                    help="initial seconds dropped (filter settling)")
+    ev.add_argument("--json", action="store_true", help="one JSON document on stdout")
+    ev.set_defaults(func=command_evaluate)

@@ -1,0 +1,171 @@
+"""``mreseat demo``: the main job of ``make demo``.
+
+Runs, in order, on the embedded defaults (built-in occupant, isolator and Bell-412 profile;
+simulated coil driver):
+
+1. the main job: the default node graph (Bell-412 harmonics + noise, simulated coil driver)
+   in lock-step for passive (0 A), skyhook and PSO-FNN, each recorded to ``bags/`` as a
+   rosbag2 MCAP bag, read back, with the ISO 2631 summary of the head acceleration and its
+   deviation from the offline simulation of the same run;
+2. the chapter 2-3 reproduction: Table 3.5 side by side and the figures of ch. 2-3;
+3. the chapter 4 reproduction: Tables 4.3-4.5 side by side and the figures of ch. 4;
+4. the chapter 5 reproduction: Tables 5.3/5.4 side by side and the figures of section 5.6.
+
+Each stage's tables go to stdout (``--json``: one JSON list of comparison rows, the graph
+summary rows included); progress and figure paths go to stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from mreseat_core.comparison import ComparisonRow, format_rows, rows_to_json
+
+Stage = Callable[[argparse.Namespace], list[ComparisonRow]]
+
+
+def _log(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _chapter_2_3(args: argparse.Namespace) -> list[ComparisonRow]:
+    from mreseat_design.passive import optimise_table_3_5, table_3_5_rows
+    from mreseat_design.passive_figures import write_chapter_2_3_figures
+
+    designs = optimise_table_3_5(n_starts=args.starts, seed=args.seed)
+    if args.figures:
+        for path in write_chapter_2_3_figures(args.figures, designs):
+            _log(f"  wrote {path}")
+    return table_3_5_rows(designs)
+
+
+def _chapter_4(args: argparse.Namespace) -> list[ComparisonRow]:
+    from mreseat_design.mre_figures import write_chapter_4_figures
+    from mreseat_design.mre_tables import reproduce_tables_4_3_to_4_5
+
+    rows = reproduce_tables_4_3_to_4_5(seed=args.seed, progress=True)
+    if args.figures:
+        for path in write_chapter_4_figures(args.figures):
+            _log(f"  wrote {path}")
+    return rows
+
+
+def _chapter_5(args: argparse.Namespace) -> list[ComparisonRow]:
+    from mreseat_control.thesis_figures import write_section_5_6_figures
+    from mreseat_control.thesis_tables import format_thesis_layout, reproduce_tables_5_3_5_4
+
+    rows = reproduce_tables_5_3_5_4(seed=args.seed)
+    if not args.json:
+        print(format_thesis_layout(rows) + "\n", flush=True)
+    if args.figures:
+        for path in write_section_5_6_figures(args.figures, seed=args.seed):
+            _log(f"  wrote {path}")
+    return rows
+
+
+# Thesis Table 5.3 (harmonics + noise) weighted rms of the head [m/s^2]: the graph scenario.
+_TABLE_5_3_AW_M_S2 = {"passive": 0.1743, "skyhook": 0.0880, "psofnn": 0.0652}
+GRAPH_CONTROLLERS = ("passive", "skyhook", "psofnn")
+
+
+def _graph(args: argparse.Namespace) -> list[ComparisonRow]:
+    """Run the default graph per controller in lock-step, record, read back, evaluate."""
+    import numpy as np
+
+    from mreseat.launcher.demo import read_demo_bag, run_default_graph
+    from mreseat_control.registry import make_controller
+    from mreseat_iso2631 import evaluate
+    from mreseat_plant.excitation import make_excitation
+    from mreseat_plant.simulation import SimulationConfig, simulate
+
+    rows: list[ComparisonRow] = []
+    summary: list[str] = []
+    for name in GRAPH_CONTROLLERS:
+        bag = run_default_graph(args.bags, controller=name, duration_s=args.duration,
+                                seed=args.seed)
+        _log(f"  {name}: recorded {bag}")
+        recording = read_demo_bag(bag)
+        iso = evaluate(recording.head_accel_m_per_s2, recording.fs_hz, "Wk")
+        offline = simulate(make_excitation("bell412-noise", args.duration, recording.fs_hz,
+                                           args.seed),
+                           make_controller(name), SimulationConfig(), engine="step")
+        deviation = float(np.max(np.abs(recording.head_accel_m_per_s2
+                                        - offline.head_accel_m_per_s2)))
+        case = f"graph, {name}, bell412-noise {args.duration:g} s"
+        rows += [
+            ComparisonRow("5.3", case, "head_aw_m_s2", "m/s^2", _TABLE_5_3_AW_M_S2[name],
+                          iso.aw_m_s2),
+            ComparisonRow("5.3", case, "head_mtvv_m_s2", "m/s^2", None, iso.mtvv_m_s2),
+            ComparisonRow("5.3", case, "head_vdv_m_s175", "m/s^1.75", None, iso.vdv_m_s175),
+            ComparisonRow("5.3", case, "crest_factor", "-", None, iso.crest_factor),
+            ComparisonRow("5.3", case, "mean_current_a", "A", None,
+                          float(np.mean(recording.coil_current_a))),
+            ComparisonRow("5.3", case, "graph_vs_offline_head_max_abs_m_s2", "m/s^2", None,
+                          deviation),
+        ]
+        summary.append(f"  {name:8s} aw {iso.aw_m_s2:.4f} m/s^2  MTVV {iso.mtvv_m_s2:.4f} m/s^2"
+                       f"  VDV {iso.vdv_m_s175:.4f} m/s^1.75  crest {iso.crest_factor:.2f}  "
+                       f"{iso.comfort}  (bag {bag})")
+    if not args.json:
+        print("ISO 2631-1 summary of the head acceleration, recorded by the graph:\n"
+              + "\n".join(summary) + "\n", flush=True)
+    return rows
+
+
+STAGES: tuple[tuple[str, str, Stage], ...] = (
+    ("graph", "Node graph: Bell-412 harmonics + noise, simulated coil driver, lock-step, "
+     "recorded to MCAP", _graph),
+    ("ch2-3", "Chapters 2-3: seated human and passive seat (Table 3.5)", _chapter_2_3),
+    ("ch4", "Chapter 4: MRE isolator and parallel-series springs (Tables 4.3-4.5)", _chapter_4),
+    ("ch5", "Chapter 5: controllers under harmonics + noise and bump (Tables 5.3/5.4)",
+     _chapter_5),
+)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``demo`` subcommand."""
+    parser = subparsers.add_parser(
+        "demo",
+        help="reproduce the thesis tables and figures and run the default graph (make demo)",
+        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--figures", type=Path, default=Path("out/figures"), metavar="DIR",
+                        help="directory for PNG figures (default: %(default)s)")
+    parser.add_argument("--no-figures", dest="figures", action="store_const", const=None,
+                        help="skip the figures")
+    parser.add_argument("--only", choices=[name for name, _, _ in STAGES], action="append",
+                        help="run only this stage (repeatable)")
+    parser.add_argument("--starts", type=int, default=12, help="multi-start count (Table 3.5)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of every random choice")
+    parser.add_argument("--bags", type=Path, default=Path("bags"), metavar="DIR",
+                        help="where the graph stage records its bags (default: %(default)s)")
+    parser.add_argument("--duration", type=float, default=10.0, metavar="S",
+                        help="simulated seconds of each graph run (default: %(default)s)")
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON list of all comparison rows")
+    parser.set_defaults(func=command)
+
+
+def command(args: argparse.Namespace) -> int:
+    """Run the selected stages and print their side-by-side tables."""
+    all_rows: list[ComparisonRow] = []
+    for name, title, stage in STAGES:
+        if args.only and name not in args.only:
+            continue
+        _log(f"== {title}")
+        if not args.json:
+            print(f"\n## {title}\n", flush=True)
+        start = time.perf_counter()
+        rows = stage(args)
+        _log(f"   ({time.perf_counter() - start:.1f} s)")
+        all_rows.extend(rows)
+        if not args.json:
+            print(format_rows(rows), flush=True)
+    if args.json:
+        print(rows_to_json(all_rows))
+    return 0

@@ -1,0 +1,329 @@
+"""Recorder node: every topic of the graph, serialized as received, into a rosbag2 MCAP bag.
+
+The bag is a rosbag2 directory (``metadata.yaml`` + one ``.mcap`` file, bag version 8 as
+written by Jazzy's rosbag2) produced by :class:`rosbags.rosbag2.Writer` with
+``StoragePlugin.MCAP`` and the message definitions of the Jazzy typestore embedded, so
+``rosbags``, the ``mcap`` CLI, Foxglove, PlotJuggler and ``ros2 bag play`` read it.
+
+Subscriptions are *raw* (``raw=True``): the CDR bytes DDS delivered are written untouched, no
+deserialization. The log time (``log_time=stamp``, default) is the message's own header stamp
+(read from the CDR bytes) or, for header-less types such as ``std_msgs/Float64``, the latest
+stamp seen on any topic: in lock-step mode that is the simulated time of the step, so a bag is
+deterministic and ``ros2 bag play --clock`` replays it in simulated time. ``log_time=wall``
+uses the reception wall time, like ``ros2 bag record``.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import struct
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from rclpy.qos import HistoryPolicy, QoSProfile
+
+from mreseat.nodes.runtime import GraphNode, declare_parameters, param, run_node
+from mreseat_core.errors import BagError, ParameterError
+from mreseat_msgs_py.conversions import message_class
+from mreseat_msgs_py.qos import qos_profile
+from mreseat_msgs_py.topics import DIAGNOSTICS, TOPICS
+
+__all__ = ["RecorderNode", "RecorderParameters", "create_node", "main", "stamp_offset"]
+
+LOG_TIMES = ("stamp", "wall")
+_STAMP = struct.Struct("<iI")
+
+
+_MCAP_MESSAGE = struct.Struct("<BQHIQQ")  # opcode, record length, channel, sequence, times
+_MCAP_MESSAGE_FIXED = 2 + 4 + 8 + 8  # record bytes before the message data
+
+
+def bag_write_function(writer: Any) -> Any:
+    """A function ``write(connection, log_ns, data)`` equal to ``writer.write``, but faster.
+
+    For an open, uncompressed rosbags MCAP ``Writer`` it appends the MCAP message record
+    to the writer's open chunk itself (one ``struct`` pack instead of rosbags' per-field
+    ``BytesIO`` writes and its linear connection lookup; ~2 us instead of ~8 us per
+    message) and keeps the writer's counters, so the bag is byte for byte the one
+    ``writer.write`` makes (``tests/test_ros_nodes.py``). Any other writer, storage or
+    rosbags layout gets ``writer.write`` itself.
+    """
+    from rosbags.rosbag2.enums import CompressionMode
+    from rosbags.rosbag2.storage_mcap import McapWriter
+
+    storage = getattr(writer, "storage", None)
+    if (type(storage) is not McapWriter or writer.compression_mode != CompressionMode.NONE
+            or not all(hasattr(storage, name) for name in (
+                "chunk", "channel_stats", "message_start_time", "message_end_time",
+                "close_chunk")) or not hasattr(writer, "min_timestamp")
+            or not hasattr(writer, "max_timestamp")):
+        return writer.write
+    counts = writer.counts
+    stats = storage.channel_stats
+    pack = _MCAP_MESSAGE.pack
+    fixed = _MCAP_MESSAGE_FIXED
+
+    def write(connection: Any, log_ns: int, data: bytes | memoryview) -> None:
+        # rosbags.rosbag2.storage_mcap.McapWriter.write, same fields in the same order
+        cid = connection.id
+        if log_ns < storage.message_start_time:
+            storage.message_start_time = log_ns
+        if log_ns > storage.message_end_time:
+            storage.message_end_time = log_ns
+        stats[cid] += 1
+        chunk = storage.chunk
+        if log_ns < chunk.message_start_time:
+            chunk.message_start_time = log_ns
+        if log_ns > chunk.message_end_time:
+            chunk.message_end_time = log_ns
+        bio = chunk.bio
+        chunk.msgs[cid].append((log_ns, bio.tell()))
+        bio.write(pack(0x05, fixed + len(data), cid, 0, log_ns, log_ns))
+        bio.write(data)
+        if bio.tell() > 2**20:
+            _close_chunk(storage)
+        # rosbags.rosbag2.Writer.write: message counts and the bag's time span
+        counts[cid] += 1
+        if log_ns < writer.min_timestamp:
+            writer.min_timestamp = log_ns
+        if log_ns > writer.max_timestamp:
+            writer.max_timestamp = log_ns
+
+    return write
+
+
+def _close_chunk(storage: Any) -> None:
+    """``McapWriter.close_chunk`` of rosbags 0.11 for an uncompressed chunk, same bytes.
+
+    rosbags writes the message index with two ``int.to_bytes`` calls per message: ~4-5 ms
+    for a 1 MiB chunk of our small messages, a stall of the loop in a one-process graph
+    every ~1.3 s. Here each index is one ``struct.pack``: ~1 ms per chunk in all, most of it
+    copying the chunk into the file.
+    """
+    from collections import defaultdict
+    from io import BytesIO
+
+    from rosbags.rosbag2.storage_mcap import PendingChunk
+
+    chunk = storage.chunk
+    size = chunk.bio.tell()
+    compression = storage.compression.encode()
+    compressed = storage.compressor(chunk.bio.getvalue())
+    head = (struct.pack("<QQQI", chunk.message_start_time, chunk.message_end_time, size, 0)
+            + struct.pack("<I", len(compression)) + compression
+            + struct.pack("<Q", len(compressed)))
+    bio = storage.bio
+    chunk_start = bio.tell()
+    bio.write(struct.pack("<BQ", 0x06, len(head) + len(compressed)))
+    bio.write(head)
+    bio.write(compressed)
+    chunk_end = bio.tell()
+    offsets: list[tuple[int, int]] = []
+    for cid, msgs in chunk.msgs.items():
+        offsets.append((cid, bio.tell()))
+        flat = [v for entry in msgs for v in entry]
+        body = struct.pack(f"<HI{len(flat)}Q", cid, len(msgs) * 16, *flat)
+        bio.write(struct.pack("<BQ", 0x07, len(body)))
+        bio.write(body)
+    index = [struct.pack("<QQQQI", chunk.message_start_time, chunk.message_end_time,
+                         chunk_start, chunk_end - chunk_start, len(offsets) * 10)]
+    index += [struct.pack("<HQ", cid, offset) for cid, offset in offsets]
+    index.append(struct.pack("<QI", bio.tell() - chunk_end, len(compression)) + compression
+                 + struct.pack("<QQ", len(compressed), size))
+    rec = BytesIO()
+    rec.write(b"".join(index))
+    storage.chunks.append(rec)
+    storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
+
+
+def stamp_offset(msg_type: str) -> int | None:
+    """Byte offset of the ``builtin_interfaces/Time`` a CDR message starts with, or None.
+
+    Messages whose first field is a ``std_msgs/Header`` (AccelStamped, JointTrajectory,
+    DiagnosticArray, Imu, ...) or a ``Time`` (rosgraph_msgs/Clock) carry their stamp right
+    after the 4-byte CDR encapsulation header, so the recorder reads it without
+    deserializing the message.
+    """
+    if msg_type == "rosgraph_msgs/msg/Clock":
+        return 4
+    try:
+        cls = message_class(msg_type)
+    except ParameterError:
+        return None
+    fields = list(cls.get_fields_and_field_types().items())
+    if fields and fields[0][1] == "std_msgs/Header":
+        return 4
+    return None
+
+
+@dataclass(frozen=True, slots=True)
+class RecorderParameters:
+    """Parameters of the recorder node (ROS parameters of the same names)."""
+
+    output_dir: str = param("bags", "Directory that receives the bag directory")
+    bag_name: str = param(
+        "", "Bag directory name; '' = mreseat_<UTC date>_<time>. Must not exist yet"
+    )
+    topics: tuple[str, ...] = param(
+        (), "Topics to record (resolved in the node's namespace); empty = every contract topic"
+    )
+    discover_period_s: float = param(
+        0.0,
+        "Also record any other topic that appears, checking every this many seconds (0 = off)",
+        low=0.0,
+        high=60.0,
+    )
+    log_time: str = param(
+        "stamp",
+        "Bag log time: stamp (header stamp; latest stamp seen for header-less types) or wall",
+    )
+    diagnostics_period_s: float = param(
+        1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
+    )
+
+    def __post_init__(self) -> None:
+        if self.log_time not in LOG_TIMES:
+            msg = f"log_time={self.log_time!r} is invalid; expected one of {LOG_TIMES}"
+            raise ParameterError(msg)
+        if not self.output_dir:
+            msg = "output_dir='' is invalid; expected a directory path"
+            raise ParameterError(msg)
+        if "/" in self.bag_name:
+            msg = f"bag_name={self.bag_name!r} is invalid; expected a plain directory name"
+            raise ParameterError(msg)
+
+
+class RecorderNode(GraphNode):
+    """Records the graph into ``<output_dir>/<bag_name>`` (see module docstring)."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("recorder", **kwargs)
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.typesys import Stores, get_typestore
+
+        self.params = declare_parameters(self, RecorderParameters)
+        name = self.params.bag_name or _dt.datetime.now(_dt.UTC).strftime(
+            "mreseat_%Y%m%d_%H%M%S"
+        )
+        self.bag_path = Path(self.params.output_dir) / name
+        if self.bag_path.exists():
+            msg = f"bag {str(self.bag_path)!r} already exists; choose another bag_name"
+            raise ParameterError(msg)
+        self.bag_path.parent.mkdir(parents=True, exist_ok=True)
+        self._typestore = get_typestore(Stores.ROS2_JAZZY)
+        self._writer = Writer(self.bag_path, version=8, storage_plugin=StoragePlugin.MCAP)
+        try:
+            self._writer.open()
+        except Exception as err:
+            msg = f"cannot create bag {str(self.bag_path)!r}: {err}"
+            raise BagError(msg) from err
+        self._bag_write = bag_write_function(self._writer)
+        self._open = True
+        self._latest_ns = 0
+        self._subs: dict[str, Any] = {}
+        self._conns: dict[str, Any] = {}
+        self.counts: dict[str, int] = {}
+        names = self.params.topics or tuple(s.name for s in TOPICS.values() if s.recorded)
+        for topic_name in names:
+            spec = TOPICS.get(topic_name.lstrip("/")) or TOPICS.get(topic_name)
+            if spec is None:
+                msg = f"topic {topic_name!r} is not in the contract; its type is unknown"
+                raise ParameterError(msg)
+            self._record(
+                topic_name, spec.msg_type, qos_profile(spec, keep_all=True),
+                sim_stamped=spec.name != DIAGNOSTICS.name,
+            )
+        if self.params.discover_period_s > 0.0:
+            self.create_timer(self.params.discover_period_s, self._discover)
+        self.start_diagnostics(self.params.diagnostics_period_s)
+        self.get_logger().info(f"recording {len(self._subs)} topics into {self.bag_path}")
+
+    def _record(
+        self, topic_name: str, msg_type: str, qos: QoSProfile, *, sim_stamped: bool = False
+    ) -> None:
+        resolved = self.resolve_topic_name(topic_name)
+        if resolved in self._subs:
+            return
+        conn = self._writer.add_connection(
+            resolved, msg_type, typestore=self._typestore, serialization_format="cdr"
+        )
+        self._conns[resolved] = conn
+        self.counts[resolved] = 0
+        # Only the graph's simulated-time topics stamp in simulated time; /diagnostics and
+        # foreign topics are stamped by their node's (wall) clock, so they get the latest
+        # simulated stamp instead, which keeps the bag on one time base.
+        offset = (
+            stamp_offset(msg_type) if self.params.log_time == "stamp" and sim_stamped else None
+        )
+
+        def callback(data: bytes, topic: str = resolved, offset: int | None = offset,
+                     graph: bool = sim_stamped) -> None:
+            self._write(topic, data, offset, graph)
+
+        self._subs[resolved] = self.create_subscription(
+            message_class(msg_type), topic_name, callback, qos, raw=True
+        )
+
+    def _write(self, topic: str, data: bytes, offset: int | None, graph: bool) -> None:
+        if not self._open:
+            return
+        if graph:
+            # graph traffic (not the periodic /diagnostics) decides when a drain is complete
+            self.last_receive_s = time.monotonic()
+        if self.params.log_time == "wall":
+            log_ns = time.time_ns()
+        elif offset is not None and len(data) >= offset + 8:
+            sec, nanosec = _STAMP.unpack_from(data, offset)
+            log_ns = sec * 1_000_000_000 + nanosec
+            self._latest_ns = max(self._latest_ns, log_ns)
+        else:
+            log_ns = self._latest_ns
+        self._bag_write(self._conns[topic], log_ns, data)
+        self.counts[topic] += 1
+
+    def _discover(self) -> None:
+        for name, types in self.get_topic_names_and_types():
+            if name in self._subs or not types:
+                continue
+            if name.endswith(("/parameter_events", "/rosout")) or name in ("/parameter_events",):
+                continue
+            try:
+                self._record(name, types[0], QoSProfile(history=HistoryPolicy.KEEP_ALL))
+            except Exception as err:  # an unknown type in the typestore: skip it, once
+                self.get_logger().warning(f"not recording {name!r} ({types[0]}): {err}")
+                self._subs[name] = None
+
+    def diagnostic_values(self) -> dict[str, float | int | str]:
+        values = super().diagnostic_values()
+        values["messages"] = sum(self.counts.values())
+        values["bag_path"] = str(self.bag_path)
+        return values
+
+    def wants_drain(self) -> bool:
+        return True
+
+    def close(self) -> None:
+        """Close the bag (writes the MCAP summary and ``metadata.yaml``)."""
+        if self._open:
+            self._open = False
+            self._writer.close()
+            self.get_logger().info(
+                f"wrote {sum(self.counts.values())} messages to {self.bag_path}"
+            )
+
+
+def create_node(**kwargs: Any) -> RecorderNode:
+    """Build the node (used by the in-process launcher)."""
+    return RecorderNode(**kwargs)
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """Run the recorder alone (``ros2 run mreseat recorder``)."""
+    return run_node(RecorderNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
