@@ -436,7 +436,7 @@ class TrainingOptions:
 class FlcBatchController:
     """The fuzzy controller (no learning) of every PSO particle, stepped together.
 
-    A :class:`~mreseat_plant.simulation.batch.BatchController` for
+    A :class:`~mreseat_core.interfaces.BatchController` for
     :func:`~mreseat_plant.simulation.core.simulate_batch`: plant ``p`` uses
     ``alpha[p]``, ``beta[p]``.
     """

@@ -24,8 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mreseat_core.errors import ParameterError
-from mreseat_core.interfaces import Measurement
-from mreseat_plant.simulation.batch import BatchMeasurement
+from mreseat_core.interfaces import BatchMeasurement, Measurement
 
 __all__ = ["SkyhookController", "skyhook_on"]
 

@@ -23,14 +23,16 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
-if TYPE_CHECKING:
-    import numpy as np
-    from numpy.typing import NDArray
+import numpy as np
+from numpy.typing import NDArray
 
-__all__ = ["Controller", "Measurement", "OfflineStepController", "SplitStepController",
-           "StepValues", "measurement_factory"]
+from mreseat_core.records import positional_constructor
+
+__all__ = ["BatchController", "BatchMeasurement", "Controller", "Measurement",
+           "OfflineStepController", "SplitStepController", "StepValues", "SwitchingController",
+           "measurement_factory"]
 
 StepValues = Callable[[float, float, float, float, float, float, float, float, float], float]
 """``f(time_s, head_accel, seat_accel, floor_accel, seat_velocity, floor_velocity,
@@ -66,8 +68,6 @@ def measurement_factory() -> Callable[..., Measurement]:
     dataclass's ``__init__`` time (~1.4 us instead of ~2.7 us), which matters once per
     simulated step (the offline engines and the controller node's state parser).
     """
-    from mreseat_core.records import positional_constructor
-
     return positional_constructor(Measurement)
 
 
@@ -114,4 +114,60 @@ class OfflineStepController(Protocol):
         sample of ``floor_accel_m_per_s2`` [m/s^2], in order, with that sample's
         measurement fields, and returns the command [A] ``step`` would return.
         """
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class BatchMeasurement:
+    """:class:`~mreseat_core.interfaces.Measurement` fields as arrays of equal shape."""
+
+    time_s: NDArray[np.float64]
+    head_accel_m_per_s2: NDArray[np.float64]
+    seat_accel_m_per_s2: NDArray[np.float64]
+    floor_accel_m_per_s2: NDArray[np.float64]
+    seat_velocity_m_per_s: NDArray[np.float64]
+    floor_velocity_m_per_s: NDArray[np.float64]
+    relative_velocity_m_per_s: NDArray[np.float64]
+    mre_deflection_m: NDArray[np.float64]
+    coil_current_a: NDArray[np.float64]
+
+    def __len__(self) -> int:
+        return int(np.size(self.head_accel_m_per_s2))
+
+    def item(self, index: int) -> Measurement:
+        """The scalar :class:`~mreseat_core.interfaces.Measurement` of one entry."""
+        return Measurement(*(float(np.broadcast_to(getattr(self, name),
+                                                   self.head_accel_m_per_s2.shape)[index])
+                             for name in self.__slots__))  # type: ignore[attr-defined]
+
+
+@runtime_checkable
+class BatchController(Protocol):
+    """A controller for ``P`` parallel plants at once."""
+
+    name: str
+
+    def reset(self) -> None:
+        """Forget all internal state."""
+        ...
+
+    def step(self, measurement: BatchMeasurement, dt_s: float) -> NDArray[np.float64]:
+        """Current commands [A], shape (P,)."""
+        ...
+
+
+@runtime_checkable
+class SwitchingController(Protocol):
+    """A stateless controller choosing one of a few fixed currents from the measurement.
+
+    Implementing it (besides :class:`mreseat_core.interfaces.Controller`) lets
+    ``mreseat_plant.simulation.simulate`` use the event-driven fast path: it
+    evaluates the rule on many speculated samples at once and only steps where the
+    choice changes. ``select_level`` must give the same choice as ``step`` would.
+    """
+
+    switching_levels_a: tuple[float, ...]
+
+    def select_level(self, measurement: BatchMeasurement) -> NDArray[np.intp]:
+        """Index into ``switching_levels_a`` for every entry of ``measurement``."""
         ...

@@ -5,8 +5,6 @@ Also walks the ROS-free core modules and fails if any imports rclpy or a message
 
 from __future__ import annotations
 
-import ast
-import importlib
 import math
 from pathlib import Path
 
@@ -18,44 +16,7 @@ from mreseat_core.errors import ParameterError
 from mreseat_msgs_py.topics import STATE_JOINTS, TOPICS, markdown_table
 
 ROOT = Path(__file__).resolve().parents[1]
-ROS_MODULES = {
-    "rclpy", "std_msgs", "geometry_msgs", "sensor_msgs", "trajectory_msgs", "diagnostic_msgs",
-    "rosgraph_msgs", "builtin_interfaces", "rcl_interfaces", "nav_msgs", "mreseat_msgs_py",
-}
-
-
-def _core_files() -> list[Path]:
-    files = []
-    for package in ("mreseat_plant", "mreseat_control"):
-        for path in (ROOT / package).rglob("*.py"):
-            rel = path.relative_to(ROOT).parts
-            if "nodes" in rel or "launcher" in rel:
-                continue
-            files.append(path)
-    return files
-
-
-def test_core_modules_never_import_ros() -> None:
-    offenders = []
-    files = _core_files()
-    assert len(files) > 10  # the walk found the packages
-    for path in files:
-        tree = ast.parse(path.read_text(), filename=str(path))
-        for node in ast.walk(tree):
-            names = []
-            if isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-                names = [node.module]
-            for name in names:
-                if name.split(".")[0] in ROS_MODULES:
-                    offenders.append(f"{path.relative_to(ROOT)}: import {name}")
-            # importlib.import_module("rclpy") style imports are caught too
-            if (isinstance(node, ast.Call) and getattr(node.func, "attr", "") == "import_module"
-                    and node.args and isinstance(node.args[0], ast.Constant)
-                    and str(node.args[0].value).split(".")[0] in ROS_MODULES):
-                offenders.append(f"{path.relative_to(ROOT)}: import_module({node.args[0].value})")
-    assert offenders == []
+# The ROS-free rule of the libraries is enforced by tests/test_architecture.py.
 
 
 def test_topic_table_lists_every_topic_with_a_type_that_exists() -> None:
@@ -136,21 +97,6 @@ def test_scalar_and_diagnostics_round_trips() -> None:
     assert conv.diagnostics_from_msg(diag) == {"/plant": {"late_commands": "3", "steps": "100"}}
     with pytest.raises(ParameterError, match=r"msg_type='Float64' is invalid"):
         conv.message_class("Float64")
-
-
-def test_core_import_walk_module_list_is_importable() -> None:
-    # the modules the walk inspects are real, importable modules (not stale paths)
-    files = _core_files()
-    assert len(files) > 20  # the walk sees the whole ROS-free core, not an empty list
-    imported = []
-    for path in files[:5]:
-        name = ".".join(path.relative_to(ROOT).with_suffix("").parts)
-        if name.endswith("__main__"):
-            continue
-        module = importlib.import_module(name.removesuffix(".__init__"))
-        assert Path(module.__file__ or "").resolve() == path.resolve()
-        imported.append(name)
-    assert imported
 
 
 def test_node_graph_doc_contains_the_generated_tables() -> None:

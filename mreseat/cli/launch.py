@@ -11,26 +11,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 from typing import Any
 
+from mreseat.launcher.description import resolve_launch_file
 from mreseat_core.errors import ConfigError
 
-__all__ = ["command", "register", "resolve_launch_file"]
-
-
-def resolve_launch_file(name: str) -> Path:
-    """A launch file path as given, or from the ``mreseat`` package's ``launch/`` directory."""
-    from mreseat.launcher.description import PACKAGE_NAME, find_package_share
-
-    path = Path(name)
-    if path.is_file():
-        return path
-    shared = find_package_share(PACKAGE_NAME) / "launch" / name
-    if shared.is_file():
-        return shared
-    msg = f"launch file {name!r} not found (also looked in {shared.parent})"
-    raise ConfigError(msg)
+__all__ = ["command", "register"]
 
 
 def _overrides(items: list[str]) -> dict[str, str]:

@@ -69,7 +69,7 @@ def run_default_graph(
     SimulationError
         The graph did not finish cleanly (the message carries the node log tail).
     """
-    from mreseat.cli.launch import resolve_launch_file
+    from mreseat.launcher.description import resolve_launch_file
 
     name = bag_name or _dt.datetime.now(_dt.UTC).strftime(f"demo_{controller}_%Y%m%d_%H%M%S")
     bag = Path(output_dir) / name

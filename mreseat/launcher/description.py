@@ -40,6 +40,7 @@ __all__ = [
     "Remap",
     "find_package_share",
     "parse_launch_file",
+    "resolve_launch_file",
 ]
 
 _SUBST = re.compile(r"\$\(([a-z-]+)((?:\s+[^)]*)?)\)")
@@ -376,3 +377,15 @@ def parse_launch_file(
         )
         raise ConfigError(msg)
     return LaunchDescription(tuple(actions), dict(ctx.variables))
+
+
+def resolve_launch_file(name: str) -> Path:
+    """A launch file path as given, or from the ``mreseat`` package's ``launch/`` directory."""
+    path = Path(name)
+    if path.is_file():
+        return path
+    shared = find_package_share(PACKAGE_NAME) / "launch" / name
+    if shared.is_file():
+        return shared
+    msg = f"launch file {name!r} not found (also looked in {shared.parent})"
+    raise ConfigError(msg)

@@ -8,7 +8,7 @@
 ``metrics``  ISO 2631-1 and effort metrics of a run
 """
 
-from mreseat_plant.simulation.batch import BatchController, BatchMeasurement, SwitchingController
+from mreseat_core.interfaces import BatchController, BatchMeasurement, SwitchingController
 from mreseat_plant.simulation.coil import (
     CoilDriver,
     CoilDriverParameters,

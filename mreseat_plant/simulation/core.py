@@ -43,9 +43,14 @@ import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
 from mreseat_core.errors import ParameterError, SimulationError
-from mreseat_core.interfaces import Controller, measurement_factory
+from mreseat_core.interfaces import (
+    BatchController,
+    BatchMeasurement,
+    Controller,
+    SwitchingController,
+    measurement_factory,
+)
 from mreseat_plant.excitation.profiles import FloorExcitation
-from mreseat_plant.simulation.batch import BatchController, BatchMeasurement, SwitchingController
 from mreseat_plant.simulation.coil import make_coil_driver
 from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
 from mreseat_plant.simulation.plant import DiscretePlant, LevelMatrices
