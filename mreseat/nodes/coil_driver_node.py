@@ -31,13 +31,13 @@ from std_msgs.msg import Float64
 
 from mreseat.nodes.runtime import GraphNode, declare_parameters, param, run_node
 from mreseat_core.errors import ParameterError
+from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import COIL_CURRENT, COIL_CURRENT_CMD
 from mreseat_msgs_py.wire import current_from_cdr, current_to_cdr
 
 __all__ = ["CoilDriverNode", "CoilDriverNodeParameters", "build_coil", "create_node", "main"]
 
-TIME_MODES = ("lockstep", "realtime")
 COIL_MODELS = ("lag", "ideal")
 
 
@@ -57,15 +57,13 @@ class CoilDriverNodeParameters:
     max_current_a: float = param(2.0, "Upper current limit [A] (coil safe range)", low=0.0,
                                  high=2.0)
     rate_hz: float = param(1000.0, "Driver update rate [Hz]", low=1.0, high=100000.0)
-    time_mode: str = param("lockstep", "lockstep (one reply per command) or realtime (timer)")
+    time_mode: TimeMode = param("lockstep", "lockstep (one reply per command) or realtime (timer)")
     diagnostics_period_s: float = param(
         1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
     )
 
     def __post_init__(self) -> None:
-        if self.time_mode not in TIME_MODES:
-            msg = f"time_mode={self.time_mode!r} is invalid; expected one of {TIME_MODES}"
-            raise ParameterError(msg)
+        require_time_mode(self.time_mode)
         if self.model not in COIL_MODELS:
             msg = f"model={self.model!r} is invalid; expected one of {COIL_MODELS}"
             raise ParameterError(msg)

@@ -37,6 +37,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from mreseat.nodes.runtime import GraphNode, declare_parameters, param, run_node
 from mreseat_core.errors import ParameterError
+from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.conversions import FloorChunk, clock_from_msg, ns_to_time
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import CLOCK, FLOOR_JOINT, FLOOR_TRAJECTORY
@@ -45,7 +46,6 @@ from mreseat_msgs_py.wire import floor_chunk_to_cdr
 __all__ = ["ExcitationNode", "ExcitationParameters", "build_excitation", "create_node", "main"]
 
 SOURCES = ("synthetic", "bag")
-TIME_MODES = ("lockstep", "realtime")
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,7 +74,7 @@ class ExcitationParameters:
     lookahead_s: float = param(
         0.2, "How far ahead of the plant the floor is streamed [s]", low=0.001, high=3600.0
     )
-    time_mode: str = param("lockstep", "lockstep (paced by /clock) or realtime (wall clock)")
+    time_mode: TimeMode = param("lockstep", "lockstep (paced by /clock) or realtime (wall clock)")
     start_on_subscriber: str = param(
         "plant",
         "Real time: start the wall clock when the node of this name subscribes to "
@@ -88,9 +88,7 @@ class ExcitationParameters:
         if self.source not in SOURCES:
             msg = f"source={self.source!r} is invalid; expected one of {SOURCES}"
             raise ParameterError(msg)
-        if self.time_mode not in TIME_MODES:
-            msg = f"time_mode={self.time_mode!r} is invalid; expected one of {TIME_MODES}"
-            raise ParameterError(msg)
+        require_time_mode(self.time_mode)
         if self.source == "synthetic" and self.duration_s <= 0.0:
             msg = f"duration_s={self.duration_s!r} is out of range; expected > 0 s"
             raise ParameterError(msg)

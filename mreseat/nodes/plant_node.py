@@ -68,6 +68,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from mreseat.nodes.runtime import GraphNode, declare_parameters, param, run_node
 from mreseat_core.errors import MreseatError, ParameterError
+from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.conversions import (
     SuspensionState,
     accel_to_msg,
@@ -91,7 +92,6 @@ from mreseat_msgs_py.wire import current_from_cdr, floor_message_from_cdr, state
 __all__ = ["PlantNode", "PlantNodeParameters", "build_stepper", "create_node", "main",
            "state_cdr_from_outputs", "state_from_outputs"]
 
-TIME_MODES = ("lockstep", "realtime")
 PACINGS = ("thread", "timer", "busy")
 
 
@@ -100,7 +100,7 @@ class PlantNodeParameters:
     """Parameters of the plant node (simulation switches as in ``SimulationConfig``)."""
 
     rate_hz: float = param(1000.0, "Plant step rate [Hz] (thesis: 1 kHz)", low=1.0, high=100000.0)
-    time_mode: str = param("lockstep", "lockstep (simulated time) or realtime (wall clock)")
+    time_mode: TimeMode = param("lockstep", "lockstep (simulated time) or realtime (wall clock)")
     duration_s: float = param(
         0.0, "Simulated duration [s]; 0 = until the floor record ends", low=0.0, high=86400.0
     )
@@ -170,9 +170,7 @@ class PlantNodeParameters:
     )
 
     def __post_init__(self) -> None:
-        if self.time_mode not in TIME_MODES:
-            msg = f"time_mode={self.time_mode!r} is invalid; expected one of {TIME_MODES}"
-            raise ParameterError(msg)
+        require_time_mode(self.time_mode)
         if self.realtime_pacing not in PACINGS:
             msg = (f"realtime_pacing={self.realtime_pacing!r} is invalid; "
                    f"expected one of {PACINGS}")

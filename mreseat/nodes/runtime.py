@@ -25,7 +25,7 @@ import time
 import types
 from collections import deque
 from collections.abc import Callable, Sequence
-from typing import Any, TypeVar, get_type_hints
+from typing import Any, Literal, TypeVar, get_args, get_origin, get_type_hints
 
 import rclpy
 from rcl_interfaces.msg import (
@@ -87,6 +87,13 @@ def param(
     return dataclasses.field(default=default, metadata=meta)
 
 
+def _ros_hint(hint: Any) -> Any:
+    """The ROS-facing type of a field: a ``Literal`` of strings (a mode) is a string."""
+    if get_origin(hint) is Literal and all(isinstance(a, str) for a in get_args(hint)):
+        return str
+    return hint
+
+
 def _descriptor(name: str, field: dataclasses.Field[Any], hint: Any) -> ParameterDescriptor:
     meta = field.metadata
     desc = ParameterDescriptor(
@@ -122,7 +129,7 @@ def declare_parameters(node: Node, cls: type[T], prefix: str = "") -> T:
         if not field.init:
             continue
         name = prefix + field.name
-        hint = hints[field.name]
+        hint = _ros_hint(hints[field.name])
         default = field.default
         descriptor = _descriptor(name, field, hint)
         try:
