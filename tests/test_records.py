@@ -1,4 +1,4 @@
-"""positional_constructor: the same objects as the dataclass constructor, or the class."""
+"""positional_constructor: the same objects as the dataclass's own __init__, or the class."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import dataclasses
 
 import pytest
 
-from mreseat_core.interfaces import Measurement
+from mreseat_core.interfaces import Measurement, measurement_factory
 from mreseat_core.records import positional_constructor
 from mreseat_plant.excitation import make_excitation
 from mreseat_plant.simulation import PlantStepper
@@ -22,6 +22,71 @@ def test_measurement_constructor_equals_dataclass() -> None:
         made.time_s = 1.0  # type: ignore[misc]
     with pytest.raises(TypeError):
         positional_constructor(Measurement)(*values[:-1])
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class _Frozen:
+    number: float
+    items: tuple[int, ...]
+    label: str = "default"
+    extra: list[int] = dataclasses.field(default_factory=list)
+
+
+@dataclasses.dataclass(slots=True)
+class _Mutable:
+    number: float
+    mapping: dict[str, int]
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class _Empty:
+    pass
+
+
+def _values(cls: type) -> tuple[object, ...]:
+    """One distinct object per field (identity shows which field each value went to)."""
+    samples: dict[type, tuple[object, ...]] = {
+        Measurement: (0.1, 1.0, -2.0, 3.5, 0.25, -0.5, 0.75, 1e-3, 2.0),
+        _Frozen: (2.5, (1, 2), "given", [3]),
+        _Mutable: (-1.0, {"a": 1}),
+        _Empty: (),
+    }
+    return samples[cls]
+
+
+@pytest.mark.parametrize("cls", [Measurement, _Frozen, _Mutable, _Empty])
+def test_constructor_equals_the_dataclass_init(cls: type) -> None:
+    """make(*v) is what the dataclass's own generated __init__ makes of the same values."""
+    values = _values(cls)
+    reference = object.__new__(cls)
+    cls.__init__(reference, *values)
+    made = positional_constructor(cls)(*values)
+    assert positional_constructor(cls) is not cls
+    assert type(made) is cls
+    assert made == reference
+    for field, value in zip(dataclasses.fields(cls), values, strict=True):
+        assert getattr(made, field.name) is getattr(reference, field.name) is value
+    params = dataclasses.fields(cls)
+    if params and cls.__dataclass_params__.frozen:  # type: ignore[attr-defined]
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(made, params[0].name, 0.0)
+    elif params:
+        setattr(made, params[0].name, 0.0)
+        assert getattr(made, params[0].name) == 0.0
+    with pytest.raises(TypeError):
+        positional_constructor(cls)(*values, 0.0)
+    if values:
+        with pytest.raises(TypeError):
+            positional_constructor(cls)(*values[:-1])
+        with pytest.raises(TypeError):  # positional only: no keyword form
+            positional_constructor(cls)(*values[:-1], **{params[-1].name: values[-1]})
+
+
+def test_constructor_generated_once_per_class() -> None:
+    assert positional_constructor(Measurement) is positional_constructor(Measurement)
+    assert measurement_factory() is measurement_factory()
+    assert positional_constructor(_Frozen) is not positional_constructor(Measurement)
+    assert positional_constructor(int) is int
 
 
 def test_step_outputs_fields_mean_what_they_name() -> None:
@@ -70,5 +135,40 @@ def test_classes_it_cannot_reproduce_are_returned() -> None:
         value: float
         derived: float = dataclasses.field(init=False, default=0.0)
 
-    for cls in (Checked, NoSlots, NotInit, int):
+    @dataclasses.dataclass(frozen=True, slots=True, kw_only=True)
+    class KeywordOnly:
+        value: float
+
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class WithInitVar:
+        value: float
+        scale: dataclasses.InitVar[float]
+
+    @dataclasses.dataclass(frozen=True, slots=True, init=False)
+    class OwnInit:
+        value: float
+
+        def __init__(self, value: float) -> None:
+            object.__setattr__(self, "value", 2.0 * value)
+
+    @dataclasses.dataclass(slots=True)
+    class OwnSetattr:
+        value: float
+
+        def __setattr__(self, name: str, value: object) -> None:
+            object.__setattr__(self, name, value)
+
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class OwnNew:
+        value: float
+
+        def __new__(cls, *args: object) -> OwnNew:
+            return object.__new__(cls)
+
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class Derived(_Frozen):
+        more: float = 0.0
+
+    for cls in (Checked, NoSlots, NotInit, KeywordOnly, WithInitVar, OwnInit, OwnSetattr,
+                OwnNew, Derived, int):
         assert positional_constructor(cls) is cls
