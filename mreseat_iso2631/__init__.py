@@ -15,7 +15,7 @@ from mreseat_iso2631.bands import (
 )
 from mreseat_iso2631.comfort import COMFORT_TABLE, comfort_label, comfort_reactions
 from mreseat_iso2631.digital import (
-    DigitalError,
+    DigitalDeviation,
     apply_weighting,
     digital_error,
     digital_sos,
@@ -50,7 +50,7 @@ __all__ = [
     "WEIGHTINGS",
     "AnalogStage",
     "BandSpectrum",
-    "DigitalError",
+    "DigitalDeviation",
     "Iso2631Result",
     "ParameterError",
     "WeightingParameters",

@@ -44,7 +44,7 @@ from mreseat_iso2631.weighting import (
 
 __all__ = [
     "SAMPLE_RATE_FACTOR",
-    "DigitalError",
+    "DigitalDeviation",
     "apply_weighting",
     "digital_error",
     "digital_sos",
@@ -147,8 +147,14 @@ def apply_weighting(accel_m_per_s2: ArrayLike, fs_hz: float,
 
 
 @dataclass(frozen=True, slots=True)
-class DigitalError:
-    """Worst deviation of the digital weighting from the analog one over a frequency band."""
+class DigitalDeviation:
+    """Worst deviation of the digital weighting from the exact analog one over a band.
+
+    The record :func:`digital_error` returns (a measurement, not an exception):
+    ``max_rel_error`` is ``|H_d(f)| / |H_a(f)| - 1`` at ``at_freq_hz`` [Hz], where its
+    magnitude is largest in ``[f_low_hz, f_high_hz]``; ``max_error_db`` is the same ratio in
+    dB; ``max_phase_error_deg`` [deg] is the largest phase difference in the band.
+    """
 
     weighting: str
     fs_hz: float
@@ -161,7 +167,7 @@ class DigitalError:
 
 
 def digital_error(name: str, fs_hz: float, *, f_low_hz: float = 0.5, f_high_hz: float = 80.0,
-                  n_points: int = 2000) -> DigitalError:
+                  n_points: int = 2000) -> DigitalDeviation:
     """Magnitude and phase error of :func:`digital_sos` against :func:`weighting_response`.
 
     The relative error is ``|H_d(f)| / |H_a(f)| - 1`` on ``n_points`` log-spaced frequencies in
@@ -178,8 +184,8 @@ def digital_error(name: str, fs_hz: float, *, f_low_hz: float = 0.5, f_high_hz: 
     ratio = np.abs(h_d) / np.abs(h_a)
     i = int(np.argmax(np.abs(ratio - 1.0)))
     phase = np.degrees(np.angle(h_d / h_a))
-    return DigitalError(weighting=name, fs_hz=float(fs_hz), f_low_hz=float(f_low_hz),
-                        f_high_hz=float(f_high_hz), max_rel_error=float(ratio[i] - 1.0),
-                        max_error_db=float(20.0 * np.log10(ratio[i])),
-                        at_freq_hz=float(freq[i]),
-                        max_phase_error_deg=float(np.max(np.abs(phase))))
+    return DigitalDeviation(weighting=name, fs_hz=float(fs_hz), f_low_hz=float(f_low_hz),
+                            f_high_hz=float(f_high_hz), max_rel_error=float(ratio[i] - 1.0),
+                            max_error_db=float(20.0 * np.log10(ratio[i])),
+                            at_freq_hz=float(freq[i]),
+                            max_phase_error_deg=float(np.max(np.abs(phase))))
