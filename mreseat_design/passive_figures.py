@@ -28,13 +28,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from mreseat_design.passive import (
-    STIFFNESS_UPPER_BOUND_N_PER_M,
-    TABLE_3_5,
-    WEIGHTING_CASES,
-    PassiveSeatDesign,
-    optimise_table_3_5,
-)
+from mreseat_design.passive_optimiser import STIFFNESS_UPPER_BOUND_N_PER_M, PassiveSeatDesign
+from mreseat_design.passive_table_3_5 import TABLE_3_5, WEIGHTING_CASES, optimise_table_3_5
 from mreseat_plant.models.human import (
     HEAD,
     apparent_mass,
@@ -201,7 +196,7 @@ def write_chapter_2_3_figures(
         Output directory, created if missing.
     designs : mapping, optional
         Optimal designs keyed by ``(label, case)`` as returned by
-        :func:`~mreseat_design.passive.optimise_table_3_5`; optimised here
+        :func:`~mreseat_design.passive_table_3_5.optimise_table_3_5`; optimised here
         (``n_starts``, ``seed``) when omitted.
     n_starts, seed : int
         Used only when ``designs`` is omitted.

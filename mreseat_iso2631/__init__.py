@@ -6,13 +6,8 @@ weighted rms, running rms / MTVV, VDV, crest factor, comfort reactions (Table 3.
 """
 
 from mreseat_core.errors import ParameterError
-from mreseat_iso2631.bands import (
-    PREFERRED_CENTRES_HZ,
-    BandSpectrum,
-    band_sum_rms,
-    third_octave_bands,
-    third_octave_rms,
-)
+from mreseat_iso2631.band_rms import BandSpectrum, band_sum_rms, third_octave_rms
+from mreseat_iso2631.bands import PREFERRED_CENTRES_HZ, third_octave_bands
 from mreseat_iso2631.comfort import COMFORT_TABLE, comfort_label, comfort_reactions
 from mreseat_iso2631.digital import (
     DigitalDeviation,

@@ -11,19 +11,21 @@ import scipy.signal
 
 from mreseat.cli import main
 from mreseat_core.errors import ParameterError
-from mreseat_design.passive import (
-    STIFFNESS_LOWER_BOUNDS_N_PER_M,
-    TABLE_3_5,
-    WEIGHTING_CASES,
+from mreseat_design.passive_objective import seat_objective
+from mreseat_design.passive_optimiser import (
     PassiveSeatDesign,
     damping_ratio,
     natural_frequency_hz,
     optimise_passive_seat,
-    optimise_table_3_5,
-    seat_objective,
-    table_3_5_rows,
-    third_octave_bands,
 )
+from mreseat_design.passive_table_3_5 import (
+    STIFFNESS_LOWER_BOUNDS_N_PER_M,
+    TABLE_3_5,
+    WEIGHTING_CASES,
+    optimise_table_3_5,
+    table_3_5_rows,
+)
+from mreseat_iso2631.bands import third_octave_bands
 from mreseat_iso2631.weighting import weighting_magnitude
 from mreseat_plant.models.human import (
     HEAD,
@@ -126,14 +128,15 @@ def test_seat_transmissibility_static_limit() -> None:
 
 
 def test_nominal_bands_and_widths_eqs_3_26_to_3_28() -> None:
-    bands = third_octave_bands(0.1, 100.0)
+    bands = seat_objective("Wk").bands
+    assert bands.convention == "nominal_base2"
     assert len(bands) == 31
     assert bands.centre_hz[[0, 5, 10, 15, 25, 30]].tolist() == [0.1, 0.315, 1.0, 3.15, 31.5, 100.0]
     np.testing.assert_allclose(bands.width_hz, bands.centre_hz * (2 ** (1 / 6) - 2 ** (-1 / 6)),
                                rtol=1e-12)
     # Eqs 3-27/3-28 use base-2 half-band factors 2^(1/6); with base-10 centres 10^(n/10) the
     # neighbouring edges then differ by 10^0.1 / 2^(1/3) - 1 = -0.08 % (closed form).
-    exact = third_octave_bands(0.1, 100.0, nominal=False)
+    exact = third_octave_bands(0.1, 100.0, convention="exact_base2")
     np.testing.assert_allclose(exact.lower_hz[1:] / exact.upper_hz[:-1],
                                10**0.1 / 2 ** (1 / 3), rtol=1e-12)
 
@@ -249,7 +252,7 @@ def test_optimiser_is_seeded_and_start_independent() -> None:
 @pytest.mark.parametrize(
     ("label", "reading", "worst_case_error"),
     [("head instead of seat mass", {"response_dof": HEAD}, 0.10),
-     ("exact instead of nominal band centres", {"nominal_bands": False}, 0.0101)],
+     ("exact instead of nominal band centres", {"band_convention": "exact_base2"}, 0.0101)],
 )
 def test_rejected_readings_miss_table_3_5(
     label: str, reading: dict[str, object], worst_case_error: float

@@ -33,8 +33,8 @@ def _log(message: str) -> None:
 
 
 def _chapter_2_3(args: argparse.Namespace) -> list[ComparisonRow]:
-    from mreseat_design.passive import optimise_table_3_5, table_3_5_rows
     from mreseat_design.passive_figures import write_chapter_2_3_figures
+    from mreseat_design.passive_table_3_5 import optimise_table_3_5, table_3_5_rows
 
     designs = optimise_table_3_5(n_starts=args.starts, seed=args.seed)
     if args.figures:

@@ -61,7 +61,7 @@ def register_passive(children: argparse._SubParsersAction) -> None:  # type: ign
 
 def command_passive(args: argparse.Namespace) -> int:
     """Optimise the eight Table 3.5 cases, print the rows, write the figures."""
-    from mreseat_design.passive import optimise_table_3_5, table_3_5_rows
+    from mreseat_design.passive_table_3_5 import optimise_table_3_5, table_3_5_rows
 
     with tqdm(total=8, desc="Table 3.5", unit="case", file=sys.stderr,
               disable=None) as bar:
