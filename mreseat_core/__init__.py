@@ -2,7 +2,7 @@
 
 - :mod:`.errors`: the exception classes (``MreseatError`` and one per role);
 - :mod:`.validation`: input checks that name the bad value;
-- :mod:`.records`: fast positional constructors of the frozen per-step records;
+- :mod:`.records`: positional constructors of the frozen per-step records;
 - :mod:`.interfaces`: ``Measurement`` and the controller protocols;
 - :mod:`.modes`: the graph's time modes;
 - :mod:`.comparison`: the rows that put a reproduced number beside the thesis's.

@@ -62,11 +62,10 @@ class Measurement:
 
 
 def measurement_factory() -> Callable[..., Measurement]:
-    """A fast positional constructor of :class:`Measurement` (the nine fields in order).
+    """The positional constructor of :class:`Measurement` (the nine fields in order).
 
-    :func:`mreseat_core.records.positional_constructor`: about half the frozen
-    dataclass's ``__init__`` time (~1.4 us instead of ~2.7 us), which matters once per
-    simulated step (the offline engines and the controller node's state parser).
+    :func:`mreseat_core.records.positional_constructor`, for the callers that build one
+    per simulated step (the offline engines and the controller node's state parser).
     """
     return positional_constructor(Measurement)
 
@@ -138,7 +137,7 @@ class BatchMeasurement:
         """The scalar :class:`~mreseat_core.interfaces.Measurement` of one entry."""
         return Measurement(*(float(np.broadcast_to(getattr(self, name),
                                                    self.head_accel_m_per_s2.shape)[index])
-                             for name in self.__slots__))  # type: ignore[attr-defined]
+                             for name in self.__slots__))
 
 
 @runtime_checkable

@@ -136,6 +136,12 @@ def test_occupant_yaml_round_trip(tmp_path) -> None:  # type: ignore[no-untyped-
     path.write_text("m1_kg: 45.0\nmass_of_hat: 1\n")
     with pytest.raises(ConfigError, match=r"unknown fields \['mass_of_hat'\]"):
         HumanParameters.from_yaml(path)
+    path.write_text("human:\n  m1_kg: 45.0\n")
+    assert HumanParameters.from_yaml(path).m1_kg == 45.0
+    for text in ("- 45.0\n", "human: [45.0]\n"):
+        path.write_text(text)
+        with pytest.raises(ConfigError, match="must be a YAML mapping"):
+            HumanParameters.from_yaml(path)
 
 
 def test_cli_help_lists_every_subcommand(capsys: pytest.CaptureFixture[str]) -> None:

@@ -42,7 +42,7 @@ References
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -114,7 +114,7 @@ class FloorSample:
         isfinite = math.isfinite
         if (type(t) is float and type(x) is float and type(v) is float and type(a) is float
                 and isfinite(t) and isfinite(x) and isfinite(v) and isfinite(a)):
-            return  # the common case, checked in ~1 us (the plant node builds one per step)
+            return  # the common case (the plant node builds one per step)
         for name in ("time_s", "displacement_m", "velocity_m_per_s", "accel_m_per_s2"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -232,12 +232,12 @@ def _time(duration_s: float, fs_hz: float) -> NDArray[np.float64]:
 
 
 def harmonic(
-    freqs_hz: Sequence[float],
-    amplitudes_m_per_s2: Sequence[float],
+    freqs_hz: ArrayLike,
+    amplitudes_m_per_s2: ArrayLike,
     duration_s: float,
     fs_hz: float,
     *,
-    phases_rad: Sequence[float] | None = None,
+    phases_rad: ArrayLike | None = None,
     name: str = "harmonic",
 ) -> FloorExcitation:
     """Superimposed sines, integrated analytically (thesis Eqs 5-15..5-17).

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import yaml
@@ -80,14 +79,14 @@ class HumanParameters:
         Missing fields keep their Table 2.1 default; unknown fields are an error.
         """
         try:
-            data: Any = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+            document: object = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
         except (OSError, yaml.YAMLError) as err:
             msg = f"cannot read occupant model {str(path)!r}: {err}"
             raise ConfigError(msg) from err
+        data = document.get("human", document) if isinstance(document, dict) else document
         if not isinstance(data, dict):
             msg = f"occupant model {str(path)!r} must be a YAML mapping of parameter: value"
             raise ConfigError(msg)
-        data = data.get("human", data)
         known = {item.name for item in fields(cls)}
         unknown = sorted(set(data) - known)
         if unknown:

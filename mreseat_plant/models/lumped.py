@@ -214,12 +214,13 @@ class LumpedModel:
         )
 
     # ----------------------------------------------------------------- matrices
-    def _assemble(self, values: Mapping[str, complex | float]) -> tuple[NDArray, NDArray]:
-        """Assemble a (complex) element-value matrix and its base column."""
+    def _assemble(
+        self, values: Mapping[str, float],
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Assemble an element-value matrix and its base column."""
         n = self.n_dof
-        dtype = complex if any(isinstance(v, complex) for v in values.values()) else float
-        matrix = np.zeros((n, n), dtype=dtype)
-        base = np.zeros(n, dtype=dtype)
+        matrix = np.zeros((n, n), dtype=float)
+        base = np.zeros(n, dtype=float)
         for element in self.elements:
             value = values[element.name]
             a, b = element.node_a, element.node_b
@@ -303,8 +304,8 @@ class LumpedModel:
         n = self.n_dof
         mass = np.asarray(self.mass_kg, dtype=float)
         # Assemble per-frequency dynamic stiffness matrices in one batch.
-        system = np.zeros((freqs.size, n, n), dtype=complex)
-        rhs = np.zeros((freqs.size, n), dtype=complex)
+        system = np.zeros((freqs.size, n, n), dtype=np.complex128)
+        rhs = np.zeros((freqs.size, n), dtype=np.complex128)
         system[:, range(n), range(n)] -= omega[:, None] ** 2 * mass[None, :]
         for element in self.elements:
             if element.name in overrides:
@@ -322,7 +323,7 @@ class LumpedModel:
                 system[:, j, j] += k_star
                 system[:, i, j] -= k_star
                 system[:, j, i] -= k_star
-        return np.linalg.solve(system, rhs[..., None])[..., 0]
+        return np.asarray(np.linalg.solve(system, rhs[..., None])[..., 0], dtype=np.complex128)
 
     def base_force_transmissibility(
         self,

@@ -95,15 +95,18 @@ def _fit_one(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
     scale0 = start[0]
 
-    def model(p: NDArray[np.float64]) -> NDArray[np.float64]:
-        return 2.0 * p[0] * scale0 * f ** p[1] / (1.0 + np.exp(-p[2] * (b + p[3])))
+    def residual_pa(p: NDArray[np.float64]) -> NDArray[np.float64]:
+        model: NDArray[np.float64] = (2.0 * p[0] * scale0 * f ** p[1]
+                                      / (1.0 + np.exp(-p[2] * (b + p[3]))))
+        return model - g
 
     p0 = np.array([1.0, start[1], start[2], start[3]])
-    res = least_squares(lambda p: model(p) - g, p0, method="lm", x_scale="jac")
+    res = least_squares(residual_pa, p0, method="lm", x_scale="jac")
     dof = max(g.size - 4, 1)
     s2 = float(res.fun @ res.fun) / dof
+    jac = np.asarray(res.jac, dtype=float)  # method="lm" gives a dense Jacobian
     try:
-        cov = np.linalg.inv(res.jac.T @ res.jac) * s2
+        cov = np.linalg.inv(jac.T @ jac) * s2
         std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     except np.linalg.LinAlgError:
         std = np.full(4, np.inf)
@@ -140,7 +143,9 @@ def fit_material(
         raise ParameterError(msg)
     pa, sa, rms_a = _fit_one(b, f, gs, (start.a1, start.a2, start.a3, start.a4))
     pb, sb, rms_b = _fit_one(b, f, gl, (start.b1, start.b2, start.b3, start.b4))
-    material = MreMaterial(*map(float, pa), *map(float, pb), strain=strain, label=label)
+    a1, a2, a3, a4 = (float(v) for v in pa)
+    b1, b2, b3, b4 = (float(v) for v in pb)
+    material = MreMaterial(a1, a2, a3, a4, b1, b2, b3, b4, strain=strain, label=label)
     names = ("a1", "a2", "a3", "a4", "b1", "b2", "b3", "b4")
     return MaterialFit(
         material=material,

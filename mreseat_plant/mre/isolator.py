@@ -21,9 +21,9 @@ isolator_default.yaml``) written by ``mreseat design mre --save-isolator`` and r
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import yaml
@@ -176,7 +176,7 @@ class IsolatorFile:
     isolator: MreIsolator
     seat: MreSeatParameters
     name: str = "isolator"
-    design: dict[str, Any] = field(default_factory=dict)
+    design: dict[str, object] = field(default_factory=dict)
     schema_version: int = ISOLATOR_SCHEMA_VERSION
 
 
@@ -185,14 +185,14 @@ def default_isolator_path() -> Path:
     return Path(__file__).resolve().parent.parent / "data" / "isolator_default.yaml"
 
 
-def _require_mapping(data: object, where: str, path: Path) -> dict[str, Any]:
+def _require_mapping(data: object, where: str, path: Path) -> dict[str, object]:
     if not isinstance(data, dict):
         msg = f"{path}: {where} must be a mapping, got {type(data).__name__}"
         raise ConfigError(msg)
     return data
 
 
-def _number(section: dict[str, Any], key: str, where: str, path: Path) -> float:
+def _number(section: Mapping[str, object], key: str, where: str, path: Path) -> float:
     if key not in section:
         msg = f"{path}: missing key {where}.{key}"
         raise ConfigError(msg)
@@ -268,7 +268,7 @@ def load_isolator_file(path: str | Path) -> IsolatorFile:
 def save_isolator_file(path: str | Path, content: IsolatorFile) -> Path:
     """Write ``content`` as a versioned isolator YAML file; returns the path."""
     iso = content.isolator
-    doc: dict[str, Any] = {
+    doc: dict[str, object] = {
         "schema": ISOLATOR_SCHEMA,
         "schema_version": ISOLATOR_SCHEMA_VERSION,
         "name": content.name,

@@ -77,7 +77,7 @@ class IsolatorGeometry:
     xc_mm: float = 20.0
 
     def __post_init__(self) -> None:
-        for name in self.__slots__:  # type: ignore[attr-defined]
+        for name in self.__slots__:
             require_positive(name, getattr(self, name), "mm")
 
     def as_vector(self) -> tuple[float, ...]:
@@ -87,7 +87,7 @@ class IsolatorGeometry:
     def as_dict(self) -> dict[str, float]:
         """``{"x1": .., "xc": ..}`` [mm] for YAML."""
         return {name.removesuffix("_mm"): float(getattr(self, name))
-                for name in self.__slots__}  # type: ignore[attr-defined]
+                for name in self.__slots__}
 
 
 TABLE_4_3_GEOMETRY = IsolatorGeometry(30.0, 25.0, 100.0, 20.0, 45.0, 0.723, 20.0)

@@ -111,7 +111,7 @@ class MreMaterial:
 
     def as_dict(self) -> dict[str, float | str]:
         """Plain mapping (for YAML)."""
-        return {name: getattr(self, name) for name in self.__slots__}  # type: ignore[attr-defined]
+        return {name: getattr(self, name) for name in self.__slots__}
 
 
 TABLE_4_1_STRAIN_15 = MreMaterial(

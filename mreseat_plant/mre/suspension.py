@@ -410,7 +410,13 @@ def design_springs(
     if deflection_limit not in ("dynamic", "static"):
         msg = f"deflection_limit={deflection_limit!r}; expected 'dynamic' or 'static'"
         raise ParameterError(msg)
-    from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
+    from scipy.optimize import (
+        Bounds,
+        NonlinearConstraint,
+        OptimizeResult,
+        differential_evolution,
+        minimize,
+    )
 
     iso, s = _resolve(isolator, seat)
     mass = suspended_mass_kg(s, human)
@@ -436,20 +442,22 @@ def design_springs(
                         for i in (0.0, iso.max_current_a))
         return 1.0 - worst / iso.max_deflection_m
 
+    def deflection_margins(z: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.array([deflection_margin(z)])
+
     pbar = None
     if progress:
         from tqdm import tqdm
 
         pbar = tqdm(total=maxiter, desc="spring DE", file=sys.stderr, leave=False)
 
-    def tick(*_: object, **__: object) -> bool:
+    def tick(intermediate_result: OptimizeResult) -> None:
         if pbar is not None:
             pbar.update(1)
-        return False
 
     de = differential_evolution(
-        objective, [(0.0, 1.0), (0.0, 1.0)],
-        constraints=(NonlinearConstraint(deflection_margin, 0.0, np.inf),),
+        objective, Bounds([0.0, 0.0], [1.0, 1.0]),
+        constraints=NonlinearConstraint(deflection_margins, 0.0, np.inf),
         seed=np.random.default_rng(seed), maxiter=maxiter, popsize=10, tol=1e-10,
         polish=False, callback=tick,
     )
