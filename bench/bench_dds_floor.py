@@ -1,7 +1,7 @@
 """The floor under the node graph: rclpy + FastDDS hops alone, with empty callbacks.
 
 One std_msgs/Float64 goes round; each node only forwards the bytes it got. The setup is the
-project's (``mreseat.nodes.runtime``): EventsExecutor in a ``spin_once`` loop,
+project's (``mreseat.runtime.spin``): EventsExecutor in a ``spin_once`` loop,
 ``RMW_FASTRTPS_PUBLICATION_MODE=SYNCHRONOUS``, the 1 us timer slack
 (``MRESEAT_TIMER_SLACK_NS``), the message serialized once and published as
 bytes, ``raw=True`` subscriptions, reliable QoS depth 100 (the loop topics). Cases:
@@ -66,7 +66,7 @@ def _worker(specs: list[str], want: int, n: int) -> int:
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: stop.__setitem__(0, True))
     os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
-    from mreseat.nodes.timer_slack import reduce_timer_slack
+    from mreseat.runtime.timer_slack import reduce_timer_slack
 
     reduce_timer_slack()  # as the node processes do, before rclpy.init
     import rclpy

@@ -55,8 +55,8 @@ def main(argv: list[str] | None = None) -> int:
         excitation_node,
         plant_node,
         recorder_node,
-        runtime,
     )
+    from mreseat.runtime.graph_node import GraphNode
 
     durations: dict[str, list[float]] = collections.defaultdict(list)
     for owner, name, label in (
@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
             (coil_driver_node.CoilDriverNode, "_on_command", "coil driver command"),
             (recorder_node.RecorderNode, "_write", "recorder write"),
             (excitation_node.ExcitationNode, "_on_timer", "excitation timer"),
-            (runtime.GraphNode, "publish_diagnostics", "diagnostics (any node)")):
+            (GraphNode, "publish_diagnostics", "diagnostics (any node)")):
         time_calls(owner, name, label, durations)
     plants: list[Any] = []
     init = plant_node.PlantNode.__init__

@@ -192,8 +192,7 @@ def test_controller_node_deferred_finish_gives_the_step_commands(context: Any) -
         sent: list[float] = []
         node._pub.publish = lambda data: sent.append(current_from_cdr(data))  # type: ignore[method-assign]
         jobs: deque[Any] = deque()
-        node._idle_jobs = jobs
-        node.in_busy_loop = True
+        node.enter_busy_loop(jobs)
         reference = make_controller("psofnn")
         reference.reset()
         rng = np.random.default_rng(4)
@@ -216,7 +215,7 @@ def test_controller_node_deferred_finish_gives_the_step_commands(context: Any) -
         assert sent == want
         assert len(set(sent)) > 100
         # outside a busy loop the finish runs right after the publish
-        node.in_busy_loop = False
+        node.leave_busy_loop()
         node._on_state(data)
         assert node.controller._pending is None  # type: ignore[attr-defined]
     finally:

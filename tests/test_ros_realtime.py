@@ -34,7 +34,7 @@ pytestmark = pytest.mark.ros
 
 
 def test_scheduling_parameters_reject_a_cpu_this_machine_lacks() -> None:
-    from mreseat.nodes.runtime import SchedulingParameters
+    from mreseat.runtime.scheduling import SchedulingParameters
 
     cpus = os.cpu_count() or 1
     with pytest.raises(ParameterError, match=rf"cpu_affinity=\[0, {cpus}\] names CPU\(s\) "
@@ -185,7 +185,8 @@ def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch
     0.1 s wait) and the executor still delivers messages."""
     from std_msgs.msg import Float64
 
-    from mreseat.nodes.runtime import GraphNode, spin_nodes
+    from mreseat.runtime.graph_node import GraphNode
+    from mreseat.runtime.spin import spin_nodes
 
     assert not rclpy.ok()  # spin_nodes runs on the default context, as the nodes' processes
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -234,7 +235,7 @@ def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch
         rclpy.try_shutdown()
     assert node.polls > 2000  # a blocking loop would poll a handful of times in 0.5 s
     assert len(node.got) >= 1
-    from mreseat.nodes.runtime import IDLE_JOB_MAX_WAIT_S
+    from mreseat.runtime.spin import IDLE_JOB_MAX_WAIT_S
 
     # a job deferred while the node is busy waits (but at most IDLE_JOB_MAX_WAIT_S + a poll)
     waited = node.ran["while busy"] - node.queued["while busy"]

@@ -7,8 +7,8 @@ and escalates to SIGTERM then SIGKILL after ``sigterm_timeout_s``. When a node m
 unlike ``ros2 launch``, so does any process exiting with a non-zero code (a failed node).
 
 Single-process mode builds every node in one rclpy context and spins them on one
-``EventsExecutor`` (intra-process DDS, ~10x faster); ``executable`` entities still run as
-their own processes.
+``EventsExecutor`` (intra-process DDS, faster than the hops between processes); ``executable``
+entities still run as their own processes.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from mreseat.launcher.description import (
     LaunchDescription,
     NodeAction,
 )
-from mreseat.nodes.timer_slack import reduce_timer_slack
+from mreseat.runtime.timer_slack import reduce_timer_slack
 from mreseat_core.errors import ConfigError
 
 __all__ = ["EXECUTABLES", "LaunchResult", "run_launch"]
@@ -157,8 +157,8 @@ def run_launch(
     sigterm_timeout_s : float
         Grace period [s] after SIGINT before SIGTERM, and after SIGTERM before SIGKILL.
     """
-    # Child nodes inherit both; see mreseat.nodes.runtime.prefer_synchronous_publishing
-    # and mreseat.nodes.timer_slack.
+    # Child nodes inherit both; see mreseat.runtime.spin.prefer_synchronous_publishing
+    # and mreseat.runtime.timer_slack.
     os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
     reduce_timer_slack()
     old_int = signal.signal(signal.SIGINT, _handler)
@@ -240,13 +240,14 @@ def _run_single(
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
-    from mreseat.nodes import runtime
+    from mreseat.runtime.graph_node import GraphNode
+    from mreseat.runtime.spin import spin_nodes
 
     procs: dict[str, subprocess.Popen[bytes]] = {}
     samples: list[tuple[float, dict[str, float]]] = []
     sampling = threading.Event()
-    nodes: list[runtime.GraphNode] = []
-    stop_nodes: list[runtime.GraphNode] = []
+    nodes: list[GraphNode] = []
+    stop_nodes: list[GraphNode] = []
     codes: dict[str, int] = {}
     context_ok = False
     try:
@@ -265,7 +266,7 @@ def _run_single(
         names = [node.get_name() for node in nodes]
         sampler = threading.Thread(target=_sample_self, args=(samples, sampling), daemon=True)
         sampler.start()
-        runtime.spin_nodes(
+        spin_nodes(
             nodes,
             stop_nodes=stop_nodes,
             timeout_s=timeout_s,

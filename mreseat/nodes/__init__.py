@@ -4,7 +4,8 @@
 - :mod:`.coil_driver_node` (``coil_driver``): the simulated coil driver a real one replaces;
 - :mod:`.excitation_node` (``excitation``): synthetic floor profiles or bag replay;
 - :mod:`.recorder_node` (``recorder``): every topic into a rosbag2 MCAP bag;
-- :mod:`.runtime`: parameters from dataclasses, diagnostics, spin and clean stop;
+- :mod:`mreseat.runtime` (not here): parameters from dataclasses, diagnostics, spin and
+  clean stop;
 - :mod:`.docs`: the Markdown tables of ``docs/node_graph.md``.
 
 The controller node is :mod:`mreseat.nodes.controller_node`. See docs/node_graph.md.

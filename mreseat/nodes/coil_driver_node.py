@@ -29,7 +29,9 @@ from typing import Any
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import Float64
 
-from mreseat.nodes.runtime import GraphNode, declare_parameters, param, run_node
+from mreseat.runtime.graph_node import GraphNode
+from mreseat.runtime.parameters import declare_parameters, param
+from mreseat.runtime.spin import run_node
 from mreseat_core.errors import ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.qos import qos_profile

@@ -8,7 +8,7 @@ first and finishes the step (online learning) after the publish, off the
 sensor-to-command path; the results are the same to the last bit. In a process whose
 executor runs the busy loop (the plant's ``realtime_pacing: busy``), where the command's own
 deliveries are handled after this callback, the finish waits for the loop's idle window
-(:meth:`~mreseat.nodes.runtime.GraphNode.defer`) or for the next state, whichever
+(:meth:`~mreseat.runtime.graph_node.GraphNode.defer`) or for the next state, whichever
 comes first. The command is limited to
 ``0 .. max_current_a`` (the coil's safe range; a controller returning more, or a non-finite
 value, is clamped / replaced by 0 A and counted). A malformed state message is counted, logged
@@ -30,7 +30,9 @@ import yaml
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
-from mreseat.nodes.runtime import GraphNode, declare_parameters, param, run_node
+from mreseat.runtime.graph_node import GraphNode
+from mreseat.runtime.parameters import declare_parameters, param
+from mreseat.runtime.spin import run_node
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Controller, SplitStepController
 from mreseat_msgs_py.qos import qos_profile

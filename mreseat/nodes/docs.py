@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, get_type_hints
 
+from mreseat.runtime.parameters import ros_hint
 from mreseat_msgs_py.topics import markdown_table
 
 __all__ = ["NODE_PARAMETERS", "all_tables", "parameter_table"]
@@ -47,7 +48,7 @@ def parameter_table(cls: Any) -> str:
     hints = get_type_hints(cls)
     lines = ["| parameter | type | default | range | description |", "|---|---|---|---|---|"]
     for field in dataclasses.fields(cls):
-        hint = hints[field.name]
+        hint = ros_hint(hints[field.name])  # a mode (Literal of strings) is a string
         kind = {float: "double", int: "integer", bool: "bool", str: "string",
                 tuple[int, ...]: "integer array", tuple[float, ...]: "double array"}.get(
             hint, "string array")
@@ -66,7 +67,7 @@ def all_tables() -> str:
     classes = _classes()
     for name in NODE_PARAMETERS:
         parts += [f"\n### Parameters of `{name}`\n\n", parameter_table(classes[name])]
-    from mreseat.nodes.runtime import SchedulingParameters
+    from mreseat.runtime.scheduling import SchedulingParameters
 
     parts += ["\n### Scheduling parameters of every node\n\n",
               parameter_table(SchedulingParameters)]

@@ -35,7 +35,9 @@ from rclpy.clock import ClockType
 from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import JointTrajectory
 
-from mreseat.nodes.runtime import GraphNode, declare_parameters, param, run_node
+from mreseat.runtime.graph_node import GraphNode
+from mreseat.runtime.parameters import declare_parameters, param
+from mreseat.runtime.spin import run_node
 from mreseat_core.errors import ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.conversions import FloorChunk, clock_from_msg, ns_to_time

@@ -66,7 +66,9 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
-from mreseat.nodes.runtime import GraphNode, declare_parameters, param, run_node
+from mreseat.runtime.graph_node import GraphNode
+from mreseat.runtime.parameters import declare_parameters, param
+from mreseat.runtime.spin import run_node
 from mreseat_core.errors import MreseatError, ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.conversions import (

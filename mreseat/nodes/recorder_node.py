@@ -25,7 +25,9 @@ from typing import Any
 
 from rclpy.qos import HistoryPolicy, QoSProfile
 
-from mreseat.nodes.runtime import GraphNode, declare_parameters, param, run_node
+from mreseat.runtime.graph_node import GraphNode
+from mreseat.runtime.parameters import declare_parameters, param
+from mreseat.runtime.spin import run_node
 from mreseat_core.errors import BagError, ParameterError
 from mreseat_msgs_py.conversions import message_class
 from mreseat_msgs_py.qos import qos_profile

@@ -2,12 +2,11 @@
 
 Linux lets a timed wait of a normal (``SCHED_OTHER``) thread end up to its *timer slack*
 late, 50 us by default, so the kernel can batch wake-ups. Every timed wait of the graph pays
-it: the executor's ``spin_once`` (~62 us for ``spin_once(timeout_sec=0)`` here, ~14 us with
-a 1 us slack), the plant's pacing thread sleeping to its deadline, the DDS threads' waits.
-``SCHED_FIFO`` threads already have none. :func:`reduce_timer_slack` sets it for the calling
-thread; threads and processes started after it inherit the value (it survives ``fork`` and
-``execve``), so it is called before ``rclpy.init`` (:func:`mreseat.nodes.runtime.
-run_node`) and before the launcher starts anything.
+it: the executor's ``spin_once``, the plant's pacing thread sleeping to its deadline, the DDS
+threads' waits. ``SCHED_FIFO`` threads already have none. :func:`reduce_timer_slack` sets it
+for the calling thread; threads and processes started after it inherit the value (it
+survives ``fork`` and ``execve``), so it is called before ``rclpy.init``
+(:func:`mreseat.runtime.spin.run_node`) and before the launcher starts anything.
 
 ``MRESEAT_TIMER_SLACK_NS`` chooses the value: default 1000 (1 us); ``default`` keeps the
 system's.
@@ -18,6 +17,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import os
+from collections.abc import Callable
 
 from mreseat_core.errors import ParameterError
 
@@ -30,8 +30,8 @@ _PR_GET_TIMERSLACK = 30
 
 
 @functools.cache
-def _prctl() -> object | None:
-    """libc's ``prctl`` (looked up once: the lookup costs milliseconds), None if absent."""
+def _prctl() -> Callable[..., int] | None:
+    """libc's ``prctl`` (looked up once, the lookup is slow), None if absent."""
     try:
         return ctypes.CDLL(None, use_errno=True).prctl  # the process's own libc symbols
     except (OSError, AttributeError):  # not Linux
@@ -58,7 +58,7 @@ def reduce_timer_slack() -> int | None:
     prctl = _prctl()
     if prctl is None:
         return None
-    prctl(_PR_SET_TIMERSLACK, ctypes.c_ulong(value), 0, 0, 0)  # type: ignore[operator]
+    prctl(_PR_SET_TIMERSLACK, ctypes.c_ulong(value), 0, 0, 0)
     return timer_slack_ns()
 
 
@@ -67,5 +67,5 @@ def timer_slack_ns() -> int | None:
     prctl = _prctl()
     if prctl is None:
         return None
-    value = prctl(_PR_GET_TIMERSLACK, 0, 0, 0, 0)  # type: ignore[operator]
+    value = prctl(_PR_GET_TIMERSLACK, 0, 0, 0, 0)
     return int(value) if value >= 0 else None

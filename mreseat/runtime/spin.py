@@ -1,0 +1,221 @@
+"""Spinning the graph's nodes: the executor, the busy loop, clean stop and drain, ``main()``.
+
+- :func:`spin_nodes` runs nodes on the ``EventsExecutor`` until a stop node is done or
+  SIGINT/SIGTERM arrives, drains in-flight messages (so the recorder loses nothing) and closes
+  every node. When a node wants the busy loop (the plant's ``realtime_pacing: busy``) it polls
+  the executor without sleeping and runs the nodes' deferred work in the loop's idle window.
+- :func:`run_node` is the ``main()`` of a one-node process: synchronous publishing and the
+  timer slack set before ``rclpy.init``, our own signal handlers, the exit code, and the
+  node's implementation paths written for the launcher
+  (:mod:`mreseat.runtime.path_report`).
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+import signal
+import sys
+import time
+import types
+from collections import deque
+from collections.abc import Callable, Sequence
+
+import rclpy
+from rclpy.executors import Executor
+from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import ok, try_shutdown
+
+from mreseat.runtime.graph_node import GraphNode, IdleJobs
+from mreseat.runtime.path_report import write_path_report
+from mreseat.runtime.scheduling import thread_is_fifo
+from mreseat.runtime.timer_slack import reduce_timer_slack
+from mreseat_core.errors import MreseatError, ParameterError
+
+__all__ = [
+    "IDLE_JOB_MAX_WAIT_S",
+    "make_executor",
+    "prefer_synchronous_publishing",
+    "run_node",
+    "spin_nodes",
+    "stop_requested",
+]
+
+IDLE_JOB_MAX_WAIT_S = 0.05
+"""A deferred job runs after at most this long [s] even if the loop is never idle."""
+
+
+def prefer_synchronous_publishing() -> None:
+    """Have FastDDS send from the publishing thread (unless the user chose otherwise).
+
+    rmw_fastrtps publishes asynchronously by default (a flow-controller thread sends the
+    sample), which adds a thread hand-off to every hop; synchronous publication made the
+    lock-step graph faster across processes (docs/node_graph.md). Must run before
+    ``rclpy.init``.
+    """
+    os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
+
+
+def make_executor() -> Executor:
+    """The ``EventsExecutor`` (a higher message rate than the SingleThreadedExecutor's)."""
+    from rclpy.experimental.events_executor import EventsExecutor
+
+    return EventsExecutor()
+
+
+_STOP = {"requested": False}
+
+
+def _install_signal_handlers() -> None:
+    def handler(signum: int, frame: types.FrameType | None) -> None:
+        _STOP["requested"] = True
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
+
+
+def stop_requested() -> bool:
+    """True once SIGINT or SIGTERM arrived (our handlers, not rclpy's)."""
+    return _STOP["requested"]
+
+
+def spin_nodes(
+    nodes: Sequence[GraphNode],
+    *,
+    stop_nodes: Sequence[GraphNode] = (),
+    drain_idle_s: float = 1.0,
+    drain_max_s: float = 4.0,
+    timeout_s: float | None = None,
+    should_stop: Callable[[], bool] | None = None,
+) -> None:
+    """Spin ``nodes`` until every node in ``stop_nodes`` is done or a signal arrives.
+
+    Then, if any node wants to drain (the recorder), keep spinning until no message arrived
+    for ``drain_idle_s`` (at most ``drain_max_s``), and finally close every node.
+    ``timeout_s`` bounds the main phase in wall seconds; ``should_stop`` is polled every
+    0.1 s as another stop condition.
+
+    When a node :meth:`~GraphNode.wants_busy_loop`, the main phase polls the executor
+    without sleeping (``spin_once(timeout_sec=0)``) and calls the :meth:`~GraphNode.poll`
+    of every node after every event or empty poll (their ``in_busy_loop`` is True
+    meanwhile): no thread hand-off and no wake-up from sleep on the loop's path, for one CPU
+    kept busy. Work the nodes :meth:`~GraphNode.defer` runs there too, one job at a time,
+    while the busy nodes are :meth:`~GraphNode.idle`.
+    """
+    executor = make_executor()
+    for node in nodes:
+        executor.add_node(node)
+        node.start_scheduling()
+    # Start-up garbage (imports, level matrices) is frozen out of the collector, so its
+    # generation-2 passes do not stall a real-time loop.
+    gc.collect()
+    gc.freeze()
+    start_s = time.monotonic()
+    busy = [n for n in nodes if n.wants_busy_loop()]
+    idle_jobs: IdleJobs = deque()
+    if busy and thread_is_fifo():
+        busy[0].get_logger().warning(
+            "busy loop in a SCHED_FIFO thread (thread_priority of a node in this process): "
+            "it never sleeps and can starve the process's DDS threads; use a default "
+            "priority with realtime_pacing: busy"
+        )
+    try:
+        while not stop_requested() and ok():
+            if should_stop is not None and should_stop():
+                break
+            if timeout_s is not None and time.monotonic() - start_s > timeout_s:
+                break
+            if stop_nodes and all(n.done.done() for n in stop_nodes):
+                break
+            pending = next((n.done for n in stop_nodes if not n.done.done()), None)
+            if busy and not all(n.done.done() for n in busy):
+                _spin_busy(executor, nodes, busy, idle_jobs, 0.1)
+                continue
+            _end_busy_loop(nodes, idle_jobs)
+            if pending is None:
+                executor.spin_once(timeout_sec=0.1)
+            else:
+                executor.spin_until_future_complete(pending, timeout_sec=0.1)
+        _end_busy_loop(nodes, idle_jobs)
+        # A finished node keeps its writers alive a little (the plant: 1 s), so a lagging
+        # reader, e.g. a recorder in another process, still gets or re-requests the last
+        # samples; FastDDS drops what is unread when the writing process goes away.
+        linger_s = max((n.linger_s for n in stop_nodes if n.done.done()), default=0.0)
+        linger_end = time.monotonic() + linger_s
+        while time.monotonic() < linger_end and ok() and not stop_requested():
+            executor.spin_once(timeout_sec=0.05)
+        drainers = [n for n in nodes if n.wants_drain()]
+        if drainers and ok():
+            start = time.monotonic()
+            while time.monotonic() - start < drain_max_s:
+                executor.spin_once(timeout_sec=0.05)
+                idle = time.monotonic() - max(n.last_receive_s for n in drainers)
+                if idle > drain_idle_s:
+                    break
+    finally:
+        for node in nodes:
+            try:
+                node.close()
+            except Exception as err:
+                print(f"ERROR: closing {node.get_name()}: {err}", file=sys.stderr)
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+
+
+def _spin_busy(executor: Executor, nodes: Sequence[GraphNode], busy: Sequence[GraphNode],
+               jobs: IdleJobs, period_s: float) -> None:
+    """Poll ``executor`` without sleeping for ``period_s``: after each event (or empty poll)
+    every node's ``poll()``, then one deferred job if the ``busy`` nodes are idle."""
+    for node in nodes:
+        node.enter_busy_loop(jobs)
+    clock = time.monotonic
+    spin_once = executor.spin_once
+    polls = [n.poll for n in nodes]
+    idles = [n.idle for n in busy]
+    end = clock() + period_s
+    while (now := clock()) < end:
+        spin_once(timeout_sec=0.0)
+        for poll in polls:
+            poll()
+        if jobs and (now - jobs[0][0] > IDLE_JOB_MAX_WAIT_S or all(i() for i in idles)):
+            jobs.popleft()[1]()
+
+
+def _end_busy_loop(nodes: Sequence[GraphNode], jobs: IdleJobs) -> None:
+    """Leave the busy loop: ``defer`` runs jobs at once again; queued jobs run now."""
+    for node in nodes:
+        node.leave_busy_loop()
+    while jobs:
+        jobs.popleft()[1]()
+
+
+def run_node(factory: Callable[[], GraphNode], args: Sequence[str] | None = None) -> int:
+    """``main()`` of a one-node process: init, build, spin until done or signal, shut down.
+
+    Returns 0 on success, 2 on invalid parameters, 1 on another mreseat error. The node's
+    :attr:`~GraphNode.paths` are written for the launcher when it asked for them
+    (:func:`~mreseat.runtime.path_report.write_path_report`).
+    """
+    prefer_synchronous_publishing()
+    reduce_timer_slack()  # before rclpy.init: the DDS threads inherit it
+    rclpy.init(args=list(args) if args is not None else None,
+               signal_handler_options=SignalHandlerOptions.NO)
+    _install_signal_handlers()
+    try:
+        try:
+            node = factory()
+        except ParameterError as err:
+            print(f"ERROR: {err}", file=sys.stderr)
+            return 2
+        name, paths = node.get_fully_qualified_name(), dict(node.paths)
+        try:
+            spin_nodes([node], stop_nodes=[node])
+        finally:
+            write_path_report(name, paths | node.paths)
+        return 0
+    except MreseatError as err:
+        print(f"ERROR: {err}", file=sys.stderr)
+        return 1
+    finally:
+        try_shutdown()
