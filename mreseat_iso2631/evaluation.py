@@ -91,8 +91,8 @@ def running_rms(aw_m_per_s2: ArrayLike, fs_hz: float, *, tau_s: float = 1.0,
                    f"running rms with tau_s={tau_s!r}; expected at least {max(m, 1)} samples")
             raise ParameterError(msg)
         cumulative = np.concatenate([[0.0], np.cumsum(squared)])
-        mean_square = (cumulative[m:] - cumulative[:-m]) / m
-        return np.sqrt(np.maximum(mean_square, 0.0))
+        window_mean_square: NDArray[np.float64] = (cumulative[m:] - cumulative[:-m]) / m
+        return np.sqrt(np.maximum(window_mean_square, 0.0))
     if running == "exponential":
         decay = math.exp(-1.0 / (tau * fs))
         mean_square = sig.lfilter([1.0 - decay], [1.0, -decay], squared)

@@ -271,8 +271,8 @@ class SuspensionState:
 def state_to_msg(state: SuspensionState, msg: JointTrajectory | None = None) -> JointTrajectory:
     """``suspension/state`` message: one point; effort carries the coil current on connector.
 
-    With ``msg`` (a message made by an earlier call) only the data fields are overwritten,
-    which is several times faster than building a new message.
+    With ``msg`` (a message made by an earlier call) only the data fields are overwritten
+    (a publisher reuses one message instead of building one per step).
     """
     if msg is None:
         msg = JointTrajectory()
@@ -312,7 +312,7 @@ def state_from_msg(msg: JointTrajectory) -> SuspensionState:
         if not all(map(isfinite, vals)):
             err = f"suspension/state {field}={list(vals)!r} contains a non-finite value"
             raise ParameterError(err)
-        arrays.append(vals)  # type: ignore[arg-type]
+        arrays.append(vals)
     return SuspensionState(
         stamp_ns=time_to_ns(msg.header.stamp),
         positions_m=arrays[0],
@@ -331,8 +331,8 @@ def measurement_from_state_msg(msg: JointTrajectory, rate_hz: float | None = Non
     """``state_from_msg(msg).measurement(rate_hz)`` in one pass (the controller node's path).
 
     The same checks and the same values to the last bit (``tests/test_msgs_contract.py``),
-    in about a third of the time: no intermediate :class:`SuspensionState`. A malformed
-    message raises the :class:`ParameterError` of :func:`state_from_msg`.
+    without the intermediate :class:`SuspensionState`. A malformed message raises the
+    :class:`ParameterError` of :func:`state_from_msg`.
     """
     points = msg.points
     if len(points) == 1 and msg.joint_names == _STATE_JOINT_LIST:
@@ -394,7 +394,11 @@ def message_class(msg_type: str) -> type[Any]:
         msg = f"msg_type={msg_type!r} is invalid; expected 'pkg/msg/Type'"
         raise ParameterError(msg)
     try:
-        return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[2])  # type: ignore[no-any-return]
+        cls = getattr(importlib.import_module(f"{parts[0]}.msg"), parts[2])
     except (ImportError, AttributeError) as err:
         msg = f"message type {msg_type!r} is not installed: {err}"
         raise ParameterError(msg) from err
+    if not isinstance(cls, type):
+        msg = f"msg_type={msg_type!r} names a {type(cls).__name__}, not a message class"
+        raise ParameterError(msg)
+    return cls

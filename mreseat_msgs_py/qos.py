@@ -17,7 +17,8 @@ def qos_profile(spec: TopicSpec | QosSpec, *, keep_all: bool = False) -> QoSProf
     contract's KEEP_LAST depth, which only bounds their retransmission history).
     """
     qos = spec.qos if isinstance(spec, TopicSpec) else spec
-    return QoSProfile(
+    # rclpy 7.1 leaves QoSProfile.__init__(**kwargs) unannotated (the package has py.typed).
+    return QoSProfile(  # type: ignore[no-untyped-call]
         history=HistoryPolicy.KEEP_ALL if keep_all else HistoryPolicy.KEEP_LAST,
         depth=qos.depth,
         reliability=(

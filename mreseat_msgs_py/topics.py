@@ -76,8 +76,7 @@ class QosSpec:
 
 # Lock-step topics are reliable: a lost sample would stall or desynchronise the loop. The depth
 # bounds the history a slow reader (the recorder) may lag behind: 100 samples = 0.1 s at 1 kHz.
-# Deeper histories make every publish measurably slower with FastDDS (11 us at depth 10..100,
-# 23 us at depth 1000, measured here).
+# Much deeper histories make every FastDDS publish slower.
 _LOOP_QOS = QosSpec("reliable", "volatile", 100)
 _STREAM_QOS = QosSpec("reliable", "transient_local", 100)
 _CLOCK_QOS = QosSpec("reliable", "volatile", 100)

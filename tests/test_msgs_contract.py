@@ -97,6 +97,10 @@ def test_scalar_and_diagnostics_round_trips() -> None:
     assert conv.diagnostics_from_msg(diag) == {"/plant": {"late_commands": "3", "steps": "100"}}
     with pytest.raises(ParameterError, match=r"msg_type='Float64' is invalid"):
         conv.message_class("Float64")
+    with pytest.raises(ParameterError, match=r"'std_msgs/msg/Missing' is not installed"):
+        conv.message_class("std_msgs/msg/Missing")
+    with pytest.raises(ParameterError, match=r"names a str, not a message class"):
+        conv.message_class("std_msgs/msg/__name__")
 
 
 def test_node_graph_doc_contains_the_generated_tables() -> None:
