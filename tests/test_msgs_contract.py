@@ -111,6 +111,20 @@ def test_node_graph_doc_contains_the_generated_tables() -> None:
     assert all_tables() in doc, "regenerate with: python -m mreseat.nodes.docs"
 
 
+def test_recorder_stamp_offsets_follow_the_message_classes() -> None:
+    """mreseat.recording.stamps reads the typestore; the rclpy message classes agree: the
+    stamp is at byte 4 for Clock and for a type whose first field is a Header."""
+    from mreseat.recording.stamps import stamp_offset
+
+    types = {spec.msg_type for spec in TOPICS.values()} | {
+        "sensor_msgs/msg/Imu", "std_msgs/msg/String", "builtin_interfaces/msg/Time"}
+    for msg_type in sorted(types):
+        fields = list(conv.message_class(msg_type).get_fields_and_field_types().values())
+        header_first = bool(fields) and fields[0] == "std_msgs/Header"
+        want = 4 if msg_type == "rosgraph_msgs/msg/Clock" or header_first else None
+        assert stamp_offset(msg_type, _TYPESTORE) == want, msg_type
+
+
 def test_measurement_from_state_msg_equals_state_from_msg_measurement() -> None:
     """The controller node's one-pass conversion: the same Measurement to the last bit, and
     the same ParameterError for a malformed message."""

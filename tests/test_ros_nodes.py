@@ -8,7 +8,6 @@ messages on the documented topics and listens to the answers and to ``/diagnosti
 from __future__ import annotations
 
 import math
-import random
 import time
 from typing import Any
 
@@ -110,42 +109,13 @@ def test_string_array_parameter_selects_recorded_topics(context: Any, tmp_path: 
     try:
         assert recorder.params.topics == ("suspension/state", "coil/current")
         assert sorted(recorder.counts) == ["/coil/current", "/suspension/state"]
+        # the direct MCAP appending (tests/test_mcap_append.py) writes, and says so
+        assert recorder.paths == {"recorder": "mcap-append"}
+        assert recorder.diagnostic_values()["recorder_path"] == "mcap-append"
     finally:
         recorder.close()
         recorder.destroy_node()
     assert (tmp_path / "sel" / "metadata.yaml").is_file()
-
-
-def test_recorder_fast_bag_write_is_byte_identical(tmp_path: Any) -> None:
-    """The recorder's MCAP write fast path makes the bag ``Writer.write`` makes, byte for
-    byte (several connections, out-of-order log times, more than one 1 MiB chunk)."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
-
-    from mreseat.bags import bag_info
-    from mreseat.nodes.recorder_node import bag_write_function
-
-    rng = random.Random(3)
-    store = get_typestore(Stores.ROS2_JAZZY)
-    records = [(rng.randrange(3), rng.randrange(10**12), rng.randbytes(rng.randrange(8, 400)))
-               for _ in range(8000)]
-    files = []
-    for name, fast in (("ref", False), ("fast", True)):
-        # the same bag name in both (metadata names the file)
-        with Writer(tmp_path / name / "bag", version=8,
-                    storage_plugin=StoragePlugin.MCAP) as writer:
-            conns = [writer.add_connection(f"/t{i}", "std_msgs/msg/Float64", typestore=store)
-                     for i in range(3)]
-            write = bag_write_function(writer) if fast else writer.write
-            assert (write != writer.write) is fast  # the fast path is really taken
-            for i, log_ns, data in records:
-                write(conns[i], log_ns, data)
-        files.append((tmp_path / name / "bag" / "bag.mcap").read_bytes())
-    assert len(files[0]) > 1.5 * 2**20  # two chunks (one closes at 1 MiB of records)
-    assert files[0] == files[1]
-    assert (tmp_path / "ref" / "bag" / "metadata.yaml").read_text() == (
-        tmp_path / "fast" / "bag" / "metadata.yaml").read_text()
-    assert bag_info(tmp_path / "fast" / "bag")["message_count"] == len(records)
 
 
 def test_plant_state_bytes_are_the_documented_state() -> None:
@@ -241,17 +211,17 @@ def test_realtime_pairing_survives_a_state_the_controller_never_got(context: Any
         now = time.monotonic()
         # 20 states published 0.5 s ago were lost (a stall outlasting the history), then a
         # state 1 ms ago that the controller answers now
-        node._awaiting_command_s.extend(now - 0.5 + 1e-3 * i for i in range(20))
-        node._awaiting_command_s.append(now - 1e-3)
+        node.loop.commands.pending.extend(now - 0.5 + 1e-3 * i for i in range(20))
+        node.loop.commands.pending.append(now - 1e-3)
         node._on_command(current_to_cdr(0.5))
-        assert node.expired_commands == 20
-        assert node.unmatched_commands == 0
-        assert 1e-3 <= node.command_latencies_s[-1] < 0.05  # not ~0.5 s
+        assert node.loop.commands.expired == 20
+        assert node.loop.commands.unmatched == 0
+        assert 1e-3 <= node.loop.commands.latencies_s[-1] < 0.05  # not ~0.5 s
         # the same for the measured current
-        node._awaiting_reply_s.extend([now - 0.3, now - 2e-3])
+        node.loop.replies.pending.extend([now - 0.3, now - 2e-3])
         node._on_current(current_to_cdr(0.5))
-        assert node.expired_replies == 1
-        assert 2e-3 <= node.latencies_s[-1] < 0.05
+        assert node.loop.replies.expired == 1
+        assert 2e-3 <= node.loop.replies.latencies_s[-1] < 0.05
         summary = node.summary()
         assert summary["expired_commands"] == 20
         assert summary["expired_replies"] == 1

@@ -11,12 +11,16 @@ deserialization. The log time (``log_time=stamp``, default) is the message's own
 stamp seen on any topic: in lock-step mode that is the simulated time of the step, so a bag is
 deterministic and ``ros2 bag play --clock`` replays it in simulated time. ``log_time=wall``
 uses the reception wall time, like ``ros2 bag record``.
+
+The records go into the writer's open MCAP chunk directly
+(:func:`mreseat.recording.mcap_append.bag_appender`: the same bag bytes as
+``Writer.write``) with the rosbags version that was checked, else through ``Writer.write``;
+``/diagnostics`` (``recorder_path``) and the launcher's run summary say which.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-import struct
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -25,6 +29,8 @@ from typing import Any
 
 from rclpy.qos import HistoryPolicy, QoSProfile
 
+from mreseat.recording.mcap_append import bag_appender
+from mreseat.recording.stamps import STAMP, stamp_offset
 from mreseat.runtime.graph_node import GraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
@@ -33,132 +39,9 @@ from mreseat_msgs_py.conversions import message_class
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import DIAGNOSTICS, TOPICS
 
-__all__ = ["RecorderNode", "RecorderParameters", "create_node", "main", "stamp_offset"]
+__all__ = ["RecorderNode", "RecorderParameters", "create_node", "main"]
 
 LOG_TIMES = ("stamp", "wall")
-_STAMP = struct.Struct("<iI")
-
-
-_MCAP_MESSAGE = struct.Struct("<BQHIQQ")  # opcode, record length, channel, sequence, times
-_MCAP_MESSAGE_FIXED = 2 + 4 + 8 + 8  # record bytes before the message data
-
-
-def bag_write_function(writer: Any) -> Any:
-    """A function ``write(connection, log_ns, data)`` equal to ``writer.write``, but faster.
-
-    For an open, uncompressed rosbags MCAP ``Writer`` it appends the MCAP message record
-    to the writer's open chunk itself (one ``struct`` pack instead of rosbags' per-field
-    ``BytesIO`` writes and its linear connection lookup; ~2 us instead of ~8 us per
-    message) and keeps the writer's counters, so the bag is byte for byte the one
-    ``writer.write`` makes (``tests/test_ros_nodes.py``). Any other writer, storage or
-    rosbags layout gets ``writer.write`` itself.
-    """
-    from rosbags.rosbag2.enums import CompressionMode
-    from rosbags.rosbag2.storage_mcap import McapWriter
-
-    storage = getattr(writer, "storage", None)
-    if (type(storage) is not McapWriter or writer.compression_mode != CompressionMode.NONE
-            or not all(hasattr(storage, name) for name in (
-                "chunk", "channel_stats", "message_start_time", "message_end_time",
-                "close_chunk")) or not hasattr(writer, "min_timestamp")
-            or not hasattr(writer, "max_timestamp")):
-        return writer.write
-    counts = writer.counts
-    stats = storage.channel_stats
-    pack = _MCAP_MESSAGE.pack
-    fixed = _MCAP_MESSAGE_FIXED
-
-    def write(connection: Any, log_ns: int, data: bytes | memoryview) -> None:
-        # rosbags.rosbag2.storage_mcap.McapWriter.write, same fields in the same order
-        cid = connection.id
-        if log_ns < storage.message_start_time:
-            storage.message_start_time = log_ns
-        if log_ns > storage.message_end_time:
-            storage.message_end_time = log_ns
-        stats[cid] += 1
-        chunk = storage.chunk
-        if log_ns < chunk.message_start_time:
-            chunk.message_start_time = log_ns
-        if log_ns > chunk.message_end_time:
-            chunk.message_end_time = log_ns
-        bio = chunk.bio
-        chunk.msgs[cid].append((log_ns, bio.tell()))
-        bio.write(pack(0x05, fixed + len(data), cid, 0, log_ns, log_ns))
-        bio.write(data)
-        if bio.tell() > 2**20:
-            _close_chunk(storage)
-        # rosbags.rosbag2.Writer.write: message counts and the bag's time span
-        counts[cid] += 1
-        if log_ns < writer.min_timestamp:
-            writer.min_timestamp = log_ns
-        if log_ns > writer.max_timestamp:
-            writer.max_timestamp = log_ns
-
-    return write
-
-
-def _close_chunk(storage: Any) -> None:
-    """``McapWriter.close_chunk`` of rosbags 0.11 for an uncompressed chunk, same bytes.
-
-    rosbags writes the message index with two ``int.to_bytes`` calls per message: ~4-5 ms
-    for a 1 MiB chunk of our small messages, a stall of the loop in a one-process graph
-    every ~1.3 s. Here each index is one ``struct.pack``: ~1 ms per chunk in all, most of it
-    copying the chunk into the file.
-    """
-    from collections import defaultdict
-    from io import BytesIO
-
-    from rosbags.rosbag2.storage_mcap import PendingChunk
-
-    chunk = storage.chunk
-    size = chunk.bio.tell()
-    compression = storage.compression.encode()
-    compressed = storage.compressor(chunk.bio.getvalue())
-    head = (struct.pack("<QQQI", chunk.message_start_time, chunk.message_end_time, size, 0)
-            + struct.pack("<I", len(compression)) + compression
-            + struct.pack("<Q", len(compressed)))
-    bio = storage.bio
-    chunk_start = bio.tell()
-    bio.write(struct.pack("<BQ", 0x06, len(head) + len(compressed)))
-    bio.write(head)
-    bio.write(compressed)
-    chunk_end = bio.tell()
-    offsets: list[tuple[int, int]] = []
-    for cid, msgs in chunk.msgs.items():
-        offsets.append((cid, bio.tell()))
-        flat = [v for entry in msgs for v in entry]
-        body = struct.pack(f"<HI{len(flat)}Q", cid, len(msgs) * 16, *flat)
-        bio.write(struct.pack("<BQ", 0x07, len(body)))
-        bio.write(body)
-    index = [struct.pack("<QQQQI", chunk.message_start_time, chunk.message_end_time,
-                         chunk_start, chunk_end - chunk_start, len(offsets) * 10)]
-    index += [struct.pack("<HQ", cid, offset) for cid, offset in offsets]
-    index.append(struct.pack("<QI", bio.tell() - chunk_end, len(compression)) + compression
-                 + struct.pack("<QQ", len(compressed), size))
-    rec = BytesIO()
-    rec.write(b"".join(index))
-    storage.chunks.append(rec)
-    storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
-
-
-def stamp_offset(msg_type: str) -> int | None:
-    """Byte offset of the ``builtin_interfaces/Time`` a CDR message starts with, or None.
-
-    Messages whose first field is a ``std_msgs/Header`` (AccelStamped, JointTrajectory,
-    DiagnosticArray, Imu, ...) or a ``Time`` (rosgraph_msgs/Clock) carry their stamp right
-    after the 4-byte CDR encapsulation header, so the recorder reads it without
-    deserializing the message.
-    """
-    if msg_type == "rosgraph_msgs/msg/Clock":
-        return 4
-    try:
-        cls = message_class(msg_type)
-    except ParameterError:
-        return None
-    fields = list(cls.get_fields_and_field_types().items())
-    if fields and fields[0][1] == "std_msgs/Header":
-        return 4
-    return None
 
 
 @dataclass(frozen=True, slots=True)
@@ -222,7 +105,9 @@ class RecorderNode(GraphNode):
         except Exception as err:
             msg = f"cannot create bag {str(self.bag_path)!r}: {err}"
             raise BagError(msg) from err
-        self._bag_write = bag_write_function(self._writer)
+        appender = bag_appender(self._writer)
+        self._bag_write = appender.write
+        self.record_path("recorder", appender.path, appender.fallback_reason)
         self._open = True
         self._latest_ns = 0
         self._subs: dict[str, Any] = {}
@@ -258,7 +143,8 @@ class RecorderNode(GraphNode):
         # foreign topics are stamped by their node's (wall) clock, so they get the latest
         # simulated stamp instead, which keeps the bag on one time base.
         offset = (
-            stamp_offset(msg_type) if self.params.log_time == "stamp" and sim_stamped else None
+            stamp_offset(msg_type, self._typestore)
+            if self.params.log_time == "stamp" and sim_stamped else None
         )
 
         def callback(data: bytes, topic: str = resolved, offset: int | None = offset,
@@ -278,7 +164,7 @@ class RecorderNode(GraphNode):
         if self.params.log_time == "wall":
             log_ns = time.time_ns()
         elif offset is not None and len(data) >= offset + 8:
-            sec, nanosec = _STAMP.unpack_from(data, offset)
+            sec, nanosec = STAMP.unpack_from(data, offset)
             log_ns = sec * 1_000_000_000 + nanosec
             self._latest_ns = max(self._latest_ns, log_ns)
         else:
