@@ -51,11 +51,13 @@ def _values(cls: type) -> tuple[object, ...]:
         _Mutable: (-1.0, {"a": 1}),
         _Empty: (),
     }
-    return samples[cls]
+    return samples.get(cls) or tuple(object() for _ in dataclasses.fields(cls))
 
 
-@pytest.mark.parametrize("cls", [Measurement, _Frozen, _Mutable, _Empty])
-def test_constructor_equals_the_dataclass_init(cls: type) -> None:
+@pytest.mark.parametrize(("cls", "frozen"),
+                         [(Measurement, True), (StepOutputs, True), (_Frozen, True),
+                          (_Mutable, False), (_Empty, True)])
+def test_constructor_equals_the_dataclass_init(cls: type, frozen: bool) -> None:
     """make(*v) is what the dataclass's own generated __init__ makes of the same values."""
     values = _values(cls)
     reference = object.__new__(cls)
@@ -67,7 +69,7 @@ def test_constructor_equals_the_dataclass_init(cls: type) -> None:
     for field, value in zip(dataclasses.fields(cls), values, strict=True):
         assert getattr(made, field.name) is getattr(reference, field.name) is value
     params = dataclasses.fields(cls)
-    if params and cls.__dataclass_params__.frozen:  # type: ignore[attr-defined]
+    if params and frozen:
         with pytest.raises(dataclasses.FrozenInstanceError):
             setattr(made, params[0].name, 0.0)
     elif params:
