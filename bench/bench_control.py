@@ -68,7 +68,7 @@ def main() -> int:
     from mreseat_control.psofnn import PsoFnnController, TrainingOptions, train_psofnn
     from mreseat_plant.excitation.profiles import make_excitation
     from mreseat_plant.mre.suspension import best_current_map
-    from mreseat_plant.simulation.core import simulate
+    from mreseat_plant.simulation.run import simulate
 
     # (name, measured, unit, comparison, target or None)
     rows: list[tuple[str, float, str, str, float | None]] = []

@@ -57,8 +57,8 @@ def find_best_constant_current(excitation: Any, config: Any = None, *,
     refine : bool
         Refine between the best grid point's neighbours with ``minimize_scalar``.
     """
-    from mreseat_plant.simulation.core import simulate
     from mreseat_plant.simulation.metrics import compute_metrics
+    from mreseat_plant.simulation.run import simulate
 
     if metric not in METRICS:
         msg = f"metric={metric!r} is unknown; expected one of {METRICS}"

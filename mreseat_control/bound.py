@@ -7,7 +7,7 @@ segments of the record (open loop, knowing the whole floor motion in advance), a
 segment currents in ``[0, 2]`` A are optimised to minimise the Wk-weighted rms head
 acceleration ``head_aw_m_s2`` with scipy's L-BFGS-B, started from the best constant current.
 The gradient is a one-sided finite difference whose ``n_segments + 1`` perturbed
-trajectories are simulated in one vectorised :func:`~mreseat_plant.simulation.core.
+trajectories are simulated in one vectorised :func:`~mreseat_plant.simulation.batch.
 simulate_batch` call.
 
 The value returned is therefore **achievable** (it is the measured performance of an actual
@@ -116,7 +116,7 @@ def offline_bound(excitation: Any, config: Any = None, *, n_segments: int = 50,
         Uniform start (default: the best constant current by sweep).
     """
     from mreseat_control.best_constant import find_best_constant_current
-    from mreseat_plant.simulation.core import simulate_batch
+    from mreseat_plant.simulation.batch import simulate_batch
 
     if int(n_segments) != n_segments or n_segments < 1:
         msg = f"n_segments={n_segments!r} is out of range; expected an integer >= 1"

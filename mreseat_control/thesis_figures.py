@@ -67,7 +67,7 @@ def write_section_5_6_figures(out_dir: str | Path = "out/figures", *, seed: int 
     from mreseat_control.skyhook import SkyhookController
     from mreseat_iso2631 import apply_weighting
     from mreseat_plant.excitation.profiles import make_excitation
-    from mreseat_plant.simulation.core import simulate
+    from mreseat_plant.simulation.run import simulate
 
     params = parameters if parameters is not None else load_parameters()
     out = Path(out_dir)

@@ -71,7 +71,7 @@ class ControllerRun:
     controller: str
     metrics: dict[str, float]
     result: Any
-    """The :class:`~mreseat_plant.simulation.core.SimulationResult` (for figures)."""
+    """The :class:`~mreseat_plant.simulation.results.SimulationResult` (for figures)."""
 
 
 def _thesis_controllers(parameters: Any = None) -> dict[str, Callable[[], Controller]]:
@@ -88,8 +88,8 @@ def _thesis_controllers(parameters: Any = None) -> dict[str, Callable[[], Contro
 
 
 def _run(excitation: Any, controller: Controller, config: Any) -> tuple[dict[str, float], Any]:
-    from mreseat_plant.simulation.core import simulate
     from mreseat_plant.simulation.metrics import compute_metrics
+    from mreseat_plant.simulation.run import simulate
 
     result = simulate(excitation, controller, config)
     return compute_metrics(result).as_dict(), result

@@ -29,8 +29,9 @@ from mreseat_control.scheduled import ScheduledController
 from mreseat_control.skyhook import SkyhookController
 from mreseat_control.stiffness_switching import StiffnessSwitchingController
 from mreseat_plant.excitation.profiles import make_excitation
-from mreseat_plant.simulation.core import simulate, simulate_batch
+from mreseat_plant.simulation.batch import simulate_batch
 from mreseat_plant.simulation.metrics import compute_metrics
+from mreseat_plant.simulation.run import simulate
 
 
 @pytest.fixture(scope="module")

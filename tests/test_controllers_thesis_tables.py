@@ -14,8 +14,8 @@ from mreseat_control.skyhook import SkyhookController
 from mreseat_control.thesis_tables import THESIS_TABLES, format_thesis_layout
 from mreseat_core.comparison import ComparisonRow
 from mreseat_plant.excitation.profiles import make_excitation
-from mreseat_plant.simulation.core import simulate
 from mreseat_plant.simulation.metrics import compute_metrics
+from mreseat_plant.simulation.run import simulate
 
 
 def test_thesis_values_and_their_own_arithmetic() -> None:

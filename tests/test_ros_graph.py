@@ -1,6 +1,6 @@
 """End-to-end tests of the node graph over DDS (our launcher, separate processes).
 
-Reference: the offline :func:`mreseat_plant.simulation.core.simulate` with the step engine,
+Reference: the offline :func:`mreseat_plant.simulation.run.simulate` with the step engine,
 i.e. the same library loop without ROS. The graph must reproduce it within 1e-9 (the
 residual is last-bit rounding of the 14x16 matrix-vector product, ~1e-13 m/s^2), record a
 complete bag, replay it exactly, and close the loop with a stand-in "real" coil driver.
@@ -33,7 +33,7 @@ from mreseat.bags import (
 from mreseat_control.registry import controller_names, make_controller
 from mreseat_plant.excitation.profiles import make_excitation
 from mreseat_plant.simulation.config import SimulationConfig
-from mreseat_plant.simulation.core import simulate
+from mreseat_plant.simulation.run import simulate
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

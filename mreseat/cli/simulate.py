@@ -17,8 +17,8 @@ from mreseat_core.errors import ParameterError
 from mreseat_plant.excitation.profiles import EXCITATION_NAMES, make_excitation
 from mreseat_plant.simulation.coil import CoilDriverParameters
 from mreseat_plant.simulation.config import SimulationConfig
-from mreseat_plant.simulation.core import simulate
 from mreseat_plant.simulation.metrics import compute_metrics
+from mreseat_plant.simulation.run import simulate
 
 __all__ = ["command", "register"]
 

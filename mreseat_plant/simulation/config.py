@@ -17,6 +17,7 @@ __all__ = [
     "MRE_FREQUENCY_MODES",
     "SimulationConfig",
     "default_plant_for",
+    "plant_for",
 ]
 
 MRE_FREQUENCY_MODES = ("fixed", "online")
@@ -33,7 +34,7 @@ DEFAULT_MRE_FREQ_HZ = 10.0
 
 @dataclass(frozen=True, slots=True)
 class SimulationConfig:
-    """Options of :func:`~mreseat_plant.simulation.core.simulate` and the stepper.
+    """Options of :func:`~mreseat_plant.simulation.run.simulate` and the stepper.
 
     Parameters
     ----------
@@ -132,3 +133,20 @@ def default_plant_for(config: SimulationConfig, dt_s: float) -> DiscretePlant:
     """
     return _default_plant(float(dt_s), config.discretisation, config.current_resolution_a,
                           config.freq_resolution_hz)
+
+
+def plant_for(plant: DiscretePlant | None, config: SimulationConfig, dt_s: float) -> DiscretePlant:
+    """``plant``, or the default plant of ``config`` at ``dt_s`` [s] when it is None.
+
+    Raises
+    ------
+    ParameterError
+        ``plant`` was discretised differently from ``config.discretisation``.
+    """
+    if plant is None:
+        return default_plant_for(config, dt_s)
+    if plant.discretisation != config.discretisation:
+        msg = (f"plant discretisation {plant.discretisation!r} differs from config "
+               f"discretisation {config.discretisation!r}")
+        raise ParameterError(msg)
+    return plant

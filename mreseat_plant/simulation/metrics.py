@@ -8,7 +8,7 @@ import numpy as np
 
 from mreseat_core.validation import require_non_negative
 from mreseat_iso2631 import evaluate
-from mreseat_plant.simulation.core import SimulationResult
+from mreseat_plant.simulation.results import SimulationResult
 
 __all__ = ["RunMetrics", "compute_metrics"]
 

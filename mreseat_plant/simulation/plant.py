@@ -80,11 +80,13 @@ class MreLaw(Protocol):
         """Shear gap of the MRE [m]; shear strain = deflection / thickness."""
         ...
 
-    def stiffness_n_per_m(self, current_a: ArrayLike, freq_hz: ArrayLike) -> ArrayLike:
+    def stiffness_n_per_m(self, current_a: ArrayLike,
+                          freq_hz: ArrayLike) -> NDArray[np.float64] | float:
         """``k_MRE`` [N/m]."""
         ...
 
-    def damping_n_s_per_m(self, current_a: ArrayLike, freq_hz: ArrayLike) -> ArrayLike:
+    def damping_n_s_per_m(self, current_a: ArrayLike,
+                          freq_hz: ArrayLike) -> NDArray[np.float64] | float:
         """``c_MRE`` [N s/m]."""
         ...
 
@@ -115,11 +117,13 @@ class FixedMre:
         require_positive("thickness_m", self.thickness_m, "m")
         require_positive("max_current_a", self.max_current_a, "A")
 
-    def stiffness_n_per_m(self, current_a: ArrayLike, freq_hz: ArrayLike) -> ArrayLike:
+    def stiffness_n_per_m(self, current_a: ArrayLike,
+                          freq_hz: ArrayLike) -> NDArray[np.float64] | float:
         """``k_MRE`` [N/m], the same at every current and frequency."""
         return np.broadcast_to(self.stiffness, np.broadcast(current_a, freq_hz).shape)[()]
 
-    def damping_n_s_per_m(self, current_a: ArrayLike, freq_hz: ArrayLike) -> ArrayLike:
+    def damping_n_s_per_m(self, current_a: ArrayLike,
+                          freq_hz: ArrayLike) -> NDArray[np.float64] | float:
         """``c_MRE`` [N s/m], the same at every current and frequency."""
         return np.broadcast_to(self.damping, np.broadcast(current_a, freq_hz).shape)[()]
 
@@ -214,7 +218,9 @@ class ModalForm:
         out[2 * n_c:] = vec[:, reals].real.T
         return cls(eigenvalues=lam, condition=cond, lam_complex=lam[pairs],
                    lam_real=lam[reals].real, inv_complex=inv[pairs], inv_real=inv[reals].real,
-                   weights_complex=inv[pairs] @ gamma, weights_real=(inv[reals] @ gamma).real,
+                   # complex whenever there is a complex pair (a no-op then; else empty)
+                   weights_complex=(inv[pairs] @ gamma).astype(np.complex128, copy=False),
+                   weights_real=(inv[reals] @ gamma).real,
                    output_matrix=out)
 
 

@@ -13,8 +13,14 @@ interpolated between the two samples (first-order hold, or held at ``floor[k-1]`
 ``"zoh"``/``"euler"``) and the coil driven by ``command``, which is therefore the command
 the controller produced from ``outputs_{k-1}`` (the digital controller's own sample and
 hold). With ``control_delay_steps = d`` the coil receives the command given ``d`` calls
-earlier. The offline :func:`~mreseat_plant.simulation.core.simulate` runs exactly this
-loop, so a lock-step run of the ROS graph reproduces it.
+earlier.
+
+The recursion itself is :meth:`PlantStepper.advance` (command, delay line, coil, level
+lookup, ``[z[k+1], a_head, a_seat] = step @ [z[k], u[k], u[k+1]]``, online frequency);
+:meth:`PlantStepper.step` adds the sample-time check and the :class:`StepOutputs` record.
+The offline step engine (:mod:`mreseat_plant.simulation.engine_step`) calls ``advance``
+once per sample, so a lock-step run of the ROS graph reproduces
+:func:`~mreseat_plant.simulation.run.simulate` with ``engine="step"``.
 """
 
 from __future__ import annotations
@@ -31,10 +37,16 @@ from mreseat_core.interfaces import Measurement
 from mreseat_core.records import positional_constructor
 from mreseat_plant.excitation.profiles import FloorSample
 from mreseat_plant.simulation.coil import make_coil_driver
-from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
+from mreseat_plant.simulation.config import SimulationConfig, plant_for
 from mreseat_plant.simulation.plant import DiscretePlant, LevelMatrices
 
-__all__ = ["PlantStepper", "RiceFrequencyEstimator", "StepOutputs", "measurement_from_outputs"]
+__all__ = [
+    "PlantStepper",
+    "RiceFrequencyEstimator",
+    "StepOutputs",
+    "initial_state_vector",
+    "measurement_from_outputs",
+]
 
 
 class RiceFrequencyEstimator:
@@ -144,19 +156,18 @@ class PlantStepper:
     def __init__(self, plant: DiscretePlant | None = None,
                  config: SimulationConfig | None = None, *, dt_s: float = 1e-3) -> None:
         self.config = config or SimulationConfig()
-        self.plant = plant if plant is not None else default_plant_for(self.config, dt_s)
-        if plant is not None and plant.discretisation != self.config.discretisation:
-            msg = (f"plant discretisation {plant.discretisation!r} differs from config "
-                   f"discretisation {self.config.discretisation!r}")
-            raise ParameterError(msg)
+        self.plant = plant_for(plant, self.config, dt_s)
         self.dt_s = self.plant.dt_s
         p = self.plant
         self._n = p.n_dof
+        self._n2 = p.n_state
         self._j = p.connector_index
         self._s = p.seat_index
         self._coil = make_coil_driver(self.config.coil, p.max_current_a)
         self._ideal = self.config.coil is None
         self._max_current = p.max_current_a
+        self._current_resolution = p.current_resolution_a
+        self._freq_resolution = p.freq_resolution_hz
         if self.config.coil is not None and self.config.coil.max_current_a > p.max_current_a:
             msg = (f"coil.max_current_a={self.config.coil.max_current_a!r} exceeds the "
                    f"isolator's max_current_a={p.max_current_a!r} A")
@@ -166,8 +177,12 @@ class PlantStepper:
                                    self.config.mre_freq_time_constant_s, self.dt_s)
             if self.config.mre_frequency == "online" else None
         )
+        # w = [z[k], u[k], u[k+1]] (the product's input); out = [z[k+1], a_head, a_seat].
         self._w = np.zeros(p.n_state + 4)
         self._out = np.zeros(p.n_state + 2)
+        self._w_state = self._w[: p.n_state]
+        self._w_outputs = self._w[: p.n_state + 2]
+        self._out_state = self._out[: p.n_state]
         self._output_level: LevelMatrices | None = None
         self._output_matrix = np.zeros((0, 0))
         self.reset()
@@ -206,6 +221,7 @@ class PlantStepper:
         else:
             self._freq = self.config.mre_freq_hz
         self._key = self.plant.level_key(self._coil_current, self._freq)
+        self._freq_key = self._key[1]  # fixed frequency: the key's second half never changes
         self._level = self.plant.level(self._key)
 
     @property
@@ -220,8 +236,18 @@ class PlantStepper:
 
     @property
     def level(self) -> LevelMatrices:
-        """Discrete plant level used over the last step."""
+        """Discrete plant level used over the last step (after :meth:`reset`: the initial one)."""
         return self._level
+
+    @property
+    def level_key(self) -> tuple[int, int]:
+        """Quantised ``(current, frequency)`` key of :attr:`level` (``DiscretePlant.level_key``)."""
+        return self._key
+
+    @property
+    def coil_current_a(self) -> float:
+        """Coil current [A] at the present sample (the driver's output)."""
+        return self._coil_current
 
     def step(self, floor_sample: FloorSample, coil_current_a: float) -> StepOutputs:
         """Advance to ``floor_sample.time_s`` with coil command ``coil_current_a`` [A].
@@ -242,9 +268,9 @@ class PlantStepper:
                        f"(dt_s={self.dt_s!r} s) after the previous sample at {self._time!r} s")
                 raise SimulationError(msg)
         command = float(coil_current_a)
-        out = self._advance(floor_sample.displacement_m, floor_sample.velocity_m_per_s, command)
+        out = self.advance(floor_sample.displacement_m, floor_sample.velocity_m_per_s, command)
         values = out.tolist()  # [z, a_head, a_seat] as floats, checked and packaged
-        if not all(map(math.isfinite, values)):  # ~0.6 us; np.isfinite: ~3-5 us
+        if not all(map(math.isfinite, values)):
             msg = (f"the plant state became non-finite at t={floor_sample.time_s!r} s "
                    f"(discretisation {self.plant.discretisation!r}, spectral radius "
                    f"{self._level.spectral_radius:.6f}); use 'foh' or 'zoh'")
@@ -252,28 +278,39 @@ class PlantStepper:
         self._time = floor_sample.time_s
         return self._outputs(floor_sample, command, values)
 
-    # -------------------------------------------------------------- internals
-    def _advance(self, x0: float, v0: float, command: float) -> NDArray[np.float64]:
-        """One step of the shared math; returns ``[z, a_head, a_seat]`` at the new sample."""
-        w, out, n2 = self._w, self._out, self.plant.n_state
+    def advance(self, floor_displacement_m: float, floor_velocity_m_per_s: float,
+                command_current_a: float) -> NDArray[np.float64]:
+        """The plant recursion: one step of :meth:`step` without its checks and record.
+
+        The first call after :meth:`reset` sets the initial state from the floor sample and
+        returns the initial outputs (``command_current_a`` is not used); every later call
+        integrates one step with the command, after the delay line and the coil driver,
+        at the level of the step-mean current (thesis Eqs 5-1..5-11 discretised, see
+        :mod:`~mreseat_plant.simulation.plant`).
+
+        Parameters
+        ----------
+        floor_displacement_m, floor_velocity_m_per_s : float
+            Floor sample ``u[k] = [x0, x0']`` at the new sample time [m, m/s].
+        command_current_a : float
+            Coil current command [A] (clamped to ``0..max_current_a`` by the coil).
+
+        Returns
+        -------
+        ndarray, shape (14,)
+            ``[z[k], a_head[k], a_seat[k]]`` [m, m/s, m/s^2]: the stepper's own buffer,
+            overwritten by the next call (copy what you keep). Not checked for finiteness.
+
+        Raises
+        ------
+        SimulationError
+            A non-finite command.
+        """
+        x0 = floor_displacement_m
+        v0 = floor_velocity_m_per_s
         if self._k == 0:
-            if isinstance(self._initial, str):
-                if self._initial == "floor":
-                    w[: self._n] = x0
-                    w[self._n: n2] = v0
-                else:
-                    w[:n2] = 0.0
-            else:
-                w[:n2] = self._initial
-            w[n2] = x0
-            w[n2 + 1] = v0
-            out[:n2] = w[:n2]
-            out[n2:] = (self.plant.measured_from_state @ w[:n2]
-                        + self.plant.measured_from_input @ w[n2: n2 + 2])
-            if self._estimator is not None:
-                self._freq = self._estimator.update(w[self._j] - x0, w[self._n + self._j] - v0)
-            self._k = 1
-            return out
+            return self._start(x0, v0)
+        command = command_current_a
         if not math.isfinite(command):
             msg = f"coil current command {command!r} is not finite; expected a value in A"
             raise SimulationError(msg)
@@ -281,29 +318,44 @@ class PlantStepper:
             self._delay.append(command)
             command = self._delay.popleft()
         if self._ideal:
-            mean = end = min(max(command, 0.0), self._max_current)
+            limit = self._max_current
+            # min(max(command, 0.0), limit) without the builtin calls
+            mean = end = 0.0 if command < 0.0 else (limit if command > limit else command)
         else:
             coil = self._coil.advance(command, self.dt_s)
             end, mean = coil.end_current_a, coil.mean_current_a
         self._coil_current = end
-        plant = self.plant
-        key = (round(mean / plant.current_resolution_a),
-               round(self._freq / plant.freq_resolution_hz))
-        if key == self._key:
-            level = self._level
-        else:
-            level = plant.level(key)
+        estimator = self._estimator
+        key = (round(mean / self._current_resolution),
+               self._freq_key if estimator is None else round(self._freq / self._freq_resolution))
+        if key != self._key:
+            self._level = self.plant.level(key)
             self._key = key
-            self._level = level
+        w, out, n2 = self._w, self._out, self._n2
         w[n2 + 2] = x0
         w[n2 + 3] = v0
-        np.matmul(level.step, w, out=out)
-        w[:n2] = out[:n2]
+        self._level.step.dot(w, out)  # ndarray.dot: the same BLAS product as np.matmul
+        self._w_state[...] = self._out_state
         w[n2] = x0
         w[n2 + 1] = v0
-        if self._estimator is not None:
-            self._freq = self._estimator.update(out[self._j] - x0, out[self._n + self._j] - v0)
+        if estimator is not None:
+            self._freq = estimator.update(out[self._j] - x0, out[self._n + self._j] - v0)
         self._k += 1
+        return out
+
+    # -------------------------------------------------------------- internals
+    def _start(self, x0: float, v0: float) -> NDArray[np.float64]:
+        """The first call: the initial state and outputs at the first floor sample."""
+        w, out, n2 = self._w, self._out, self._n2
+        w[:n2] = initial_state_vector(self._initial, x0, v0, self._n)
+        w[n2] = x0
+        w[n2 + 1] = v0
+        out[:n2] = w[:n2]
+        out[n2:] = (self.plant.measured_from_state @ w[:n2]
+                    + self.plant.measured_from_input @ w[n2: n2 + 2])
+        if self._estimator is not None:
+            self._freq = self._estimator.update(w[self._j] - x0, w[self._n + self._j] - v0)
+        self._k = 1
         return out
 
     def _outputs(self, floor: FloorSample, command: float, zl: list[float]) -> StepOutputs:
@@ -316,9 +368,9 @@ class PlantStepper:
             matrix = self._output_matrix = p.output_matrix(lv)
             self._output_level = lv
         # w[:n2 + 2] is [z, u] at the new sample: accelerations and MRE force in one product
-        derived = (matrix @ self._w[: n2 + 2]).tolist()
+        derived = (matrix @ self._w_outputs).tolist()
         deflection = zl[self._j] - floor.displacement_m
-        # StepOutputs fields in order (a frozen record built through its slots, ~2 us faster)
+        # StepOutputs fields in order (a frozen record built through its slots)
         return _make_outputs(
             floor.time_s, p.dof_names, tuple(zl[:n]), tuple(zl[n:n2]), tuple(derived[:n]),
             zl[n2], zl[n2 + 1], floor, zl[n + self._s] - floor.velocity_m_per_s, deflection,
@@ -327,3 +379,26 @@ class PlantStepper:
 
 
 _make_outputs = positional_constructor(StepOutputs)
+
+
+def initial_state_vector(initial: str | NDArray[np.float64], floor_displacement_m: float,
+                         floor_velocity_m_per_s: float, n_dof: int) -> NDArray[np.float64]:
+    """The state ``z = [x, x']`` at the first sample (:attr:`SimulationConfig.initial_state`).
+
+    Parameters
+    ----------
+    initial : {"floor", "rest"} or ndarray, shape (2 n_dof,)
+        ``"floor"``: every mass at the floor's displacement [m] and velocity [m/s];
+        ``"rest"``: zeros; an array: that state.
+    floor_displacement_m, floor_velocity_m_per_s : float
+        The first floor sample [m, m/s].
+    n_dof : int
+        Number of degrees of freedom.
+    """
+    if isinstance(initial, str):
+        z0 = np.zeros(2 * n_dof)
+        if initial == "floor":
+            z0[:n_dof] = floor_displacement_m
+            z0[n_dof:] = floor_velocity_m_per_s
+        return z0
+    return np.array(initial, dtype=float)
