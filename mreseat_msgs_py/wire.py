@@ -1,12 +1,12 @@
 """Serialized (CDR) form of the per-step messages, packed and parsed with ``struct``.
 
 rclpy deserialises a ``suspension/state`` ``JointTrajectory`` into eleven Python objects
-(~30 us here) and serialises one in ~14 us; the per-step hops of the lock-step loop need
-only seventeen numbers. Publishers accept serialized ``bytes`` and subscriptions can take
-them (``raw=True``), so the plant publishes :func:`state_to_cdr` and the controller reads
-:func:`measurement_from_state_cdr` (~3 us each); :func:`current_to_cdr` /
-:func:`current_from_cdr` do the same for the ``std_msgs/Float64`` currents. Every other
-reader still gets an ordinary message: the bytes are the standard serialization.
+and serialises one field by field; the per-step hops of the lock-step loop need only
+seventeen numbers. Publishers accept serialized ``bytes`` and subscriptions can take them
+(``raw=True``), so the plant publishes :func:`state_to_cdr` and the controller reads
+:func:`measurement_from_state_cdr`; :func:`current_to_cdr` / :func:`current_from_cdr` do the
+same for the ``std_msgs/Float64`` currents. Every other reader still gets an ordinary
+message: the bytes are the standard serialization.
 
 Layout (XCDR1 little endian, offsets after the 4-byte encapsulation header, alignment
 relative to it): ``header.stamp`` sec/nanosec at 0/4, ``frame_id`` "world" at 8, four joint
@@ -21,8 +21,17 @@ is tested in ``tests/test_msgs_contract.py``.
 
 The ``floor/trajectory`` chunks (:func:`floor_chunk_to_cdr`, :func:`floor_chunk_from_cdr`)
 are packed and parsed with numpy over the same kind of layout table, computed once per
-chunk length: rclpy took ~0.6 ms to deserialise a 50-point chunk and ~0.8 ms to build and
-serialise one, a stall of the plant's loop every 50 steps; numpy takes ~15 us.
+chunk length: rclpy's (de)serialisation of a 50-point chunk would stall the plant's loop
+every 50 steps.
+
+Which path runs (:data:`WIRE_PATH`) is decided once, at import: ``"struct"`` when rclpy
+serializes a reference state, current and floor chunk in exactly this module's layouts;
+otherwise (another rosidl or rmw whose CDR differs) ``"rclpy"``, with the reason in
+:data:`WIRE_FALLBACK_REASON`: every function here then serializes and parses with rclpy
+(``floor_chunk_to_cdr`` excepted: rclpy's serialized chunk carries padding that strict
+readers reject, so a publisher sends ``floor_chunk_to_msg(chunk)`` instead, as the
+excitation node does). The nodes record the path in their diagnostics and the launcher's
+run summary (:meth:`mreseat.runtime.graph_node.GraphNode.record_path`).
 """
 
 from __future__ import annotations
@@ -32,6 +41,7 @@ import struct
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Final, Literal, TypeAlias
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,7 +61,12 @@ from mreseat_msgs_py.conversions import (
     state_to_msg,
 )
 
+WirePath: TypeAlias = Literal["struct", "rclpy"]
+
 __all__ = [
+    "WIRE_FALLBACK_REASON",
+    "WIRE_PATH",
+    "WirePath",
     "current_from_cdr",
     "current_to_cdr",
     "floor_chunk_from_cdr",
@@ -92,7 +107,12 @@ def _state_template() -> bytes:
     return bytes(keep)
 
 
-_TEMPLATE = _state_template()
+try:
+    _TEMPLATE = _state_template()
+    _STATE_PROBLEM = ""
+except ParameterError as _err:  # not this module's layout: the rclpy path (WIRE_PATH)
+    _TEMPLATE = bytes(_STATE_SIZE)
+    _STATE_PROBLEM = str(_err)
 
 
 def _constant_struct() -> struct.Struct:
@@ -140,12 +160,16 @@ def state_to_cdr(state: SuspensionState) -> bytes:
 def state_values_to_cdr(stamp_ns: int, x0: float, xs: float, xc: float, xh: float,
                         v0: float, vs: float, vc: float, vh: float, a0: float, as_: float,
                         ac: float, ah: float, coil_current_a: float) -> bytes:
-    """:func:`state_to_cdr` of the values themselves, in one ``struct`` pack (~1 us).
+    """:func:`state_to_cdr` of the values themselves, in one ``struct`` pack.
 
     Positions [m], velocities [m/s] and accelerations [m/s^2] of the joints ``floor, seat,
     connector, head`` (:data:`~mreseat_msgs_py.topics.STATE_JOINTS`) and the measured coil
     current [A]; the plant node's per-step path, without a :class:`SuspensionState`.
     """
+    if not _STRUCT:
+        return bytes(serialize_message(state_to_msg(SuspensionState(
+            int(stamp_ns), (x0, xs, xc, xh), (v0, vs, vc, vh), (a0, as_, ac, ah),
+            coil_current_a))))
     sec, nanosec = divmod(int(stamp_ns), _NS)
     c = _TEMPLATE_FIELDS
     return _CDR_PREFIX + _STATE_PACK(sec, nanosec, c[0], c[1], c[2], c[3], c[4], c[5],
@@ -167,7 +191,7 @@ def measurement_from_state_cdr(data: bytes, rate_hz: float | None = None) -> Mea
     The same Measurement to the last bit and the same ParameterError for a malformed
     message (those take that general path).
     """
-    if (len(data) == _STATE_SIZE and data[0:2] == _CDR_LE
+    if (_STRUCT and len(data) == _STATE_SIZE and data[0:2] == _CDR_LE
             and _CONSTANT_FMT.unpack_from(data) == _TEMPLATE_FIELDS):
         (sec, nanosec, x0, _xs, xc, _xh, v0, vs, _vc, _vh, a0, as_, _ac, ah,
          _e0, _e1, current, _e3) = values = _STATE_FMT.unpack_from(data, _STAMP)
@@ -182,12 +206,14 @@ def measurement_from_state_cdr(data: bytes, rate_hz: float | None = None) -> Mea
 
 def current_to_cdr(current_a: float) -> bytes:
     """Serialized ``std_msgs/Float64`` carrying ``current_a`` [A] (12 bytes)."""
+    if not _STRUCT:
+        return bytes(serialize_message(Float64(data=float(current_a))))
     return b"\x00\x01\x00\x00" + _FLOAT64.pack(float(current_a))
 
 
 def current_from_cdr(data: bytes) -> float:
     """:func:`~mreseat_msgs_py.conversions.current_from_msg` of serialized ``Float64``."""
-    if len(data) == 12 and data[0:2] == _CDR_LE:
+    if _STRUCT and len(data) == 12 and data[0:2] == _CDR_LE:
         (value,) = _FLOAT64.unpack_from(data, _HEADER)
     else:
         try:
@@ -276,17 +302,17 @@ def _floor_layout(n: int) -> _FloorLayout:
     pos_i, vel_i, acc_i = (np.asarray(v, dtype=np.intp) // 8 for v in (pos, vel, acc))
     sec_i = (np.asarray(sec, dtype=np.intp) + _HEADER) // 4
     nsec_i = (np.asarray(nsec, dtype=np.intp) + _HEADER) // 4
-    i = np.arange(n)
+    k = np.arange(n)
     # rclpy's serialize_message buffer is its computed maximum (44 + 64 n bytes here): the
     # content, then padding. A published message goes on the wire with the content only
     # (48 + 56 n bytes), and strict readers (rosbags) reject the padded form, so that is what
     # floor_chunk_to_cdr returns; both lengths take the fast path.
     if (len(ref) < content_end or ref[0:2] != _CDR_LE
-            or not np.array_equal(as_f64[pos_i], 3 * i + 1.0)
-            or not np.array_equal(as_f64[vel_i], 3 * i + 2.0)
-            or not np.array_equal(as_f64[acc_i], 3 * i + 3.0)
-            or not np.array_equal(as_i32[sec_i], i + 7)
-            or not np.array_equal(as_i32[nsec_i], i + 11)):
+            or not np.array_equal(as_f64[pos_i], 3 * k + 1.0)
+            or not np.array_equal(as_f64[vel_i], 3 * k + 2.0)
+            or not np.array_equal(as_f64[acc_i], 3 * k + 3.0)
+            or not np.array_equal(as_i32[sec_i], k + 7)
+            or not np.array_equal(as_i32[nsec_i], k + 11)):
         msg_ = (f"serialized {n}-point floor/trajectory does not have the layout of this "
                 f"module ({len(ref)} bytes, content expected to end at {content_end})")
         raise ParameterError(msg_)
@@ -302,7 +328,9 @@ def _floor_layout(n: int) -> _FloorLayout:
 def floor_chunk_to_cdr(chunk: FloorChunk) -> bytes:
     """Serialized :func:`~mreseat_msgs_py.conversions.floor_chunk_to_msg` (padding zero).
 
-    ``deserialize_message`` of the result equals ``floor_chunk_to_msg(chunk)``.
+    ``deserialize_message`` of the result equals ``floor_chunk_to_msg(chunk)``. On the
+    ``"rclpy"`` :data:`WIRE_PATH` publish ``floor_chunk_to_msg(chunk)`` instead (this still
+    raises ParameterError when the chunk's layout is not this module's).
     """
     n = len(chunk)
     if n == 0:
@@ -343,10 +371,10 @@ def floor_message_from_cdr(data: bytes) -> tuple[int, FloorChunk]:
     The stamp matters for the end-of-record marker (no points), whose stamp is the last
     sample's. Errors as :func:`floor_chunk_from_cdr`.
     """
-    if len(data) >= _HEADER + _FLOOR_PREFIX_END and data[0:2] == _CDR_LE:
+    if _STRUCT and len(data) >= _HEADER + _FLOOR_PREFIX_END and data[0:2] == _CDR_LE:
         (n,) = struct.unpack_from("<I", data, _HEADER + 36)
         # every point takes at least 56 bytes (the layout walk), so a count the data cannot
-        # hold (garbage, another layout) never builds a layout: that costs ~27 us a point
+        # hold (garbage, another layout) never builds a layout (costly for a large count)
         most = (len(data) - _HEADER - _FLOOR_PREFIX_END) // 56
         try:
             lay = _floor_layout(n) if 0 <= n <= min(most, 100_000) else None
@@ -377,3 +405,27 @@ def floor_message_from_cdr(data: bytes) -> tuple[int, FloorChunk]:
         raise ParameterError(msg_) from err
     stamp = msg.header.stamp
     return int(stamp.sec) * _NS + int(stamp.nanosec), floor_chunk_from_msg(msg)
+
+
+def _wire_path() -> tuple[WirePath, str]:
+    """``("struct", "")`` when rclpy serializes in this module's layouts, else
+    ``("rclpy", why not)``."""
+    if _STATE_PROBLEM:
+        return "rclpy", _STATE_PROBLEM
+    reference = bytes(serialize_message(Float64(data=-1.5)))
+    if reference != b"\x00\x01\x00\x00" + _FLOAT64.pack(-1.5):
+        return "rclpy", (f"serialized std_msgs/Float64 is {reference.hex()}; expected the "
+                         "12-byte little-endian CDR of this module")
+    try:
+        _floor_layout(1)
+    except ParameterError as err:
+        return "rclpy", str(err)
+    return "struct", ""
+
+
+_CHOICE = _wire_path()
+WIRE_PATH: Final[WirePath] = _CHOICE[0]
+"""The serialization in use, decided at import (see the module docstring)."""
+WIRE_FALLBACK_REASON: Final[str] = _CHOICE[1]
+"""Why :data:`WIRE_PATH` is ``"rclpy"`` ('' on ``"struct"``)."""
+_STRUCT = WIRE_PATH == "struct"

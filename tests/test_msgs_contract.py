@@ -443,3 +443,59 @@ def test_wire_floor_garbage_count_builds_no_layout(monkeypatch: pytest.MonkeyPat
         with pytest.raises(ParameterError, match=r"^floor/trajectory "):
             wire.floor_message_from_cdr(data)
     assert asked == []  # 64 bytes hold no point of the layout
+
+
+# --- wire: which path runs ------------------------------------------------------------------
+
+
+def test_wire_takes_the_struct_path_with_this_rclpy() -> None:
+    from mreseat_msgs_py import wire
+
+    assert wire.WIRE_PATH == "struct"
+    assert wire.WIRE_FALLBACK_REASON == ""
+
+
+def test_wire_rclpy_path_serializes_and_parses_with_rclpy(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The fallback (another rosidl/rmw layout): every packer gives rclpy's bytes and every
+    parser takes rclpy's deserialisation, with the same values as the struct path."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from std_msgs.msg import Float64
+
+    from mreseat_msgs_py import wire
+
+    state = conv.SuspensionState(5_000_000_007, (0.001, 0.004, 0.0025, 0.006),
+                                 (0.02, -0.03, 0.01, 0.05), (1.5, -0.7, 0.2, 0.9), 1.25)
+    struct_bytes = wire.state_to_cdr(state)
+    chunk = _irregular_chunk(50, 2_000_000_007, 3)
+    floor_bytes = wire.floor_chunk_to_cdr(chunk)
+    calls: list[object] = []
+
+    def counted(data: bytes, cls: object) -> object:
+        calls.append(cls)
+        return deserialize_message(data, cls)
+
+    monkeypatch.setattr(wire, "_STRUCT", False)
+    monkeypatch.setattr(wire, "deserialize_message", counted)
+    assert wire.state_to_cdr(state) == bytes(serialize_message(conv.state_to_msg(state)))
+    want = conv.measurement_from_state_msg(conv.state_to_msg(state), 1000.0)
+    assert wire.measurement_from_state_cdr(struct_bytes, 1000.0) == want
+    assert wire.current_to_cdr(0.75) == bytes(serialize_message(Float64(data=0.75)))
+    assert wire.current_from_cdr(wire.current_to_cdr(0.75)) == 0.75
+    _assert_same_chunk(wire.floor_chunk_from_cdr(floor_bytes), chunk)
+    assert len(calls) == 3  # state, current and floor chunk each deserialised by rclpy
+
+
+def test_wire_path_falls_back_when_rclpy_serializes_otherwise(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The import-time check: a state template in another layout, or a Float64 that rclpy
+    serializes differently, chooses the rclpy path and says why."""
+    from mreseat_msgs_py import wire
+
+    monkeypatch.setattr(wire, "_STATE_PROBLEM", "serialized suspension/state has 260 bytes")
+    assert wire._wire_path() == ("rclpy", "serialized suspension/state has 260 bytes")
+    monkeypatch.setattr(wire, "_STATE_PROBLEM", "")
+    monkeypatch.setattr(wire, "serialize_message", lambda msg: b"\x00\x07\x00\x00" + bytes(8))
+    path, reason = wire._wire_path()
+    assert path == "rclpy"
+    assert "serialized std_msgs/Float64 is 0007" in reason

@@ -118,6 +118,65 @@ def test_string_array_parameter_selects_recorded_topics(context: Any, tmp_path: 
     assert (tmp_path / "sel" / "metadata.yaml").is_file()
 
 
+def test_nodes_record_their_paths_and_log_each_choice_once(context: Any) -> None:
+    """The wire path is in the nodes' diagnostics; a choice is logged once per process, a
+    fast path at DEBUG, a fallback at INFO with its reason."""
+    from mreseat.nodes.coil_driver_node import CoilDriverNode
+    from mreseat.nodes.controller_node import ControllerNode
+
+    nodes = [CoilDriverNode(context=context, use_global_arguments=False),
+             ControllerNode(context=context, use_global_arguments=False,
+                            cli_args=["--ros-args", "-p", "controller:=skyhook"])]
+    try:
+        for node in nodes:
+            assert node.paths == {"wire": "struct"}
+            assert node.diagnostic_values()["wire_path"] == "struct"
+        logged: list[tuple[str, str]] = []
+
+        class Logger:
+            def debug(self, text: str) -> None:
+                logged.append(("debug", text))
+
+            def info(self, text: str) -> None:
+                logged.append(("info", text))
+
+        node = nodes[0]
+        node.get_logger = Logger  # type: ignore[assignment,method-assign]
+        node.record_path("wire", "struct")  # logged when the node was built
+        node.record_path("probe_kind", "probe-fast")
+        node.record_path("probe_kind", "probe-library", "the library's version differs")
+        nodes[1].record_path("probe_kind", "probe-library", "the library's version differs")
+        assert logged == [("debug", "probe_kind path: probe-fast"),
+                          ("info", "probe_kind path: probe-library (the library's version "
+                                   "differs)")]
+        assert node.diagnostic_values()["probe_kind_path"] == "probe-library"
+    finally:
+        for node in nodes:
+            node.destroy_node()
+
+
+def test_excitation_publishes_messages_on_the_rclpy_wire_path(
+        context: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """With wire's rclpy fallback the excitation sends floor chunk messages (rclpy's
+    serialized chunk is padded, which rosbags rejects) and records the path and reason."""
+    from mreseat.nodes import excitation_node
+    from mreseat_msgs_py.conversions import floor_chunk_to_msg
+    from mreseat_msgs_py.wire import floor_chunk_to_cdr
+
+    fast = excitation_node.ExcitationNode(context=context, use_global_arguments=False)
+    monkeypatch.setattr(excitation_node, "WIRE_PATH", "rclpy")
+    monkeypatch.setattr(excitation_node, "WIRE_FALLBACK_REASON", "another CDR layout")
+    slow = excitation_node.ExcitationNode(context=context, use_global_arguments=False)
+    try:
+        assert fast._floor_message is floor_chunk_to_cdr
+        assert fast.paths == {"wire": "struct"}
+        assert slow._floor_message is floor_chunk_to_msg
+        assert slow.paths == {"wire": "rclpy"}
+    finally:
+        fast.destroy_node()
+        slow.destroy_node()
+
+
 def test_plant_state_bytes_are_the_documented_state() -> None:
     """The plant's per-step serialization is state_to_cdr(state_from_outputs(...)), the
     documented content of suspension/state (its joints picked by name)."""

@@ -50,6 +50,7 @@ def command(args: argparse.Namespace) -> int:
         "timed_out": result.timed_out,
         "cpu_s": dict(result.cpu_s),
         "cpu_samples": [[t, dict(c)] for t, c in result.cpu_samples],
+        "paths": dict(result.paths),
     }
     if args.json:
         print(json.dumps(summary))

@@ -5,6 +5,8 @@ arguments ``ros2 run`` would pass) in its own session, forwards Ctrl-C/SIGTERM a
 and escalates to SIGTERM then SIGKILL after ``sigterm_timeout_s``. When a node marked
 ``on_exit: shutdown`` exits, every other process is stopped (``ros2 launch`` semantics);
 unlike ``ros2 launch``, so does any process exiting with a non-zero code (a failed node).
+Each node process writes the implementation paths its node took into a directory the
+launcher names (:mod:`mreseat.runtime.path_report`); :attr:`LaunchResult.paths` merges them.
 
 Single-process mode builds every node in one rclpy context and spins them on one
 ``EventsExecutor`` (intra-process DDS, faster than the hops between processes); ``executable``
@@ -36,6 +38,11 @@ from mreseat.launcher.description import (
     LaunchDescription,
     NodeAction,
 )
+from mreseat.runtime.path_report import (
+    PATH_REPORT_DIR_ENV,
+    merge_paths,
+    read_path_reports,
+)
 from mreseat.runtime.timer_slack import reduce_timer_slack
 from mreseat_core.errors import ConfigError
 
@@ -64,6 +71,10 @@ class LaunchResult:
     cpu_samples: tuple[tuple[float, Mapping[str, float]], ...] = ()
     """``(wall s since start, {process: CPU s})`` every 0.25 s (multi-process mode), for
     steady-state CPU shares without the start-up."""
+    paths: Mapping[str, str] = field(default_factory=dict)
+    """Implementation per fast-path kind over the nodes, e.g. ``{"wire": "struct",
+    "recorder": "mcap-append"}`` (:meth:`mreseat.runtime.graph_node.GraphNode.record_path`;
+    nodes that differ give ``"a,b"``)."""
 
 
 _TICK_S = 1.0 / os.sysconf("SC_CLK_TCK")
@@ -132,9 +143,11 @@ def _stop_processes(procs: dict[str, subprocess.Popen[bytes]], timeout_s: float,
             proc.wait(timeout=timeout_s)
 
 
-def _popen(cmd: Sequence[str], output: str) -> subprocess.Popen[bytes]:
+def _popen(cmd: Sequence[str], output: str,
+           env: Mapping[str, str] | None = None) -> subprocess.Popen[bytes]:
     stdout = None if output == "screen" else subprocess.DEVNULL
-    return subprocess.Popen(list(cmd), start_new_session=True, stdout=stdout, stderr=None)
+    return subprocess.Popen(list(cmd), start_new_session=True, stdout=stdout, stderr=None,
+                            env=None if env is None else dict(env))
 
 
 def run_launch(
@@ -185,6 +198,8 @@ def _run_multi(
     cpu: dict[str, float] = {}
     samples: list[tuple[float, dict[str, float]]] = []
     next_sample = 0.0
+    reports = tmp / "paths"
+    node_env = {**os.environ, PATH_REPORT_DIR_ENV: str(reports)}
     try:
         for action in description.actions:
             key = action.name
@@ -196,7 +211,7 @@ def _run_multi(
                        *action.ros_arguments(_params_files(action, tmp))]
             else:
                 cmd = list(action.cmd)
-            procs[key] = _popen(cmd, action.output)
+            procs[key] = _popen(cmd, action.output, node_env)
             if action.on_exit_shutdown:
                 shutdown_on.add(key)
             if isinstance(action, NodeAction) and action.executable == "recorder":
@@ -229,8 +244,9 @@ def _run_multi(
     codes = {k: int(p.returncode) if p.returncode is not None else -9 for k, p in procs.items()}
     # A process stopped by our SIGINT that exits -2 (no handler) counts as a clean stop.
     bad = {k: c for k, c in codes.items() if c not in (0, -signal.SIGINT)}
+    paths = merge_paths(read_path_reports(reports).values()) if reports.is_dir() else {}
     return LaunchResult(
-        1 if (bad or timed_out) else 0, codes, timed_out, cpu, tuple(samples)
+        1 if (bad or timed_out) else 0, codes, timed_out, cpu, tuple(samples), paths
     )
 
 
@@ -249,6 +265,7 @@ def _run_single(
     nodes: list[GraphNode] = []
     stop_nodes: list[GraphNode] = []
     codes: dict[str, int] = {}
+    paths: dict[str, str] = {}
     context_ok = False
     try:
         rclpy.init(args=["mreseat_launch"], signal_handler_options=SignalHandlerOptions.NO)
@@ -274,6 +291,7 @@ def _run_single(
         )
         for name, node in zip(names, nodes, strict=True):
             codes[name] = 1 if getattr(node, "failed", "") else 0
+        paths = merge_paths(node.paths for node in nodes)
     finally:
         sampling.set()
         _stop_processes(procs, grace_s)
@@ -286,7 +304,8 @@ def _run_single(
     bad = any(c not in (0, -signal.SIGINT) for c in codes.values())
     usage = resource.getrusage(resource.RUSAGE_SELF)
     cpu = {"all_nodes": usage.ru_utime + usage.ru_stime}
-    return LaunchResult(1 if (bad or timed_out) else 0, codes, timed_out, cpu, tuple(samples))
+    return LaunchResult(1 if (bad or timed_out) else 0, codes, timed_out, cpu, tuple(samples),
+                        paths)
 
 
 def _sample_self(samples: list[tuple[float, dict[str, float]]], stop: threading.Event) -> None:

@@ -36,7 +36,12 @@ from mreseat_core.errors import ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import COIL_CURRENT, COIL_CURRENT_CMD
-from mreseat_msgs_py.wire import current_from_cdr, current_to_cdr
+from mreseat_msgs_py.wire import (
+    WIRE_FALLBACK_REASON,
+    WIRE_PATH,
+    current_from_cdr,
+    current_to_cdr,
+)
 
 __all__ = ["CoilDriverNode", "CoilDriverNodeParameters", "build_coil", "create_node", "main"]
 
@@ -109,6 +114,7 @@ class CoilDriverNode(GraphNode):
             Float64, COIL_CURRENT_CMD.name, self._on_command, qos_profile(COIL_CURRENT_CMD),
             raw=True,  # parsed by mreseat_msgs_py.wire
         )
+        self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         if self.params.time_mode == "realtime":
             wall = Clock(clock_type=ClockType.STEADY_TIME)
             self.create_timer(self.dt_s, self._on_tick, clock=wall)

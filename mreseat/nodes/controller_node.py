@@ -37,7 +37,12 @@ from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Controller, SplitStepController
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import COIL_CURRENT_CMD, SUSPENSION_STATE
-from mreseat_msgs_py.wire import current_to_cdr, measurement_from_state_cdr
+from mreseat_msgs_py.wire import (
+    WIRE_FALLBACK_REASON,
+    WIRE_PATH,
+    current_to_cdr,
+    measurement_from_state_cdr,
+)
 
 __all__ = ["ControllerNode", "ControllerNodeParameters", "build_controller", "create_node", "main"]
 
@@ -112,10 +117,10 @@ class ControllerNode(GraphNode):
         self.controller = build_controller(self.params)
         self.controller.reset()
         # Build lazily initialised parts now, not in the loop (PSO-FNN's desired-current map
-        # takes ~0.5 s on first use: a 500-step stall in real time).
+        # on first use would stall a real-time loop for hundreds of steps).
         if isinstance(getattr(type(self.controller), "best_current_map", None), property):
             _ = self.controller.best_current_map  # type: ignore[attr-defined]
-        # PSO-FNN: FNN kernels and the estimator's tables (up to ~0.6 ms on first use).
+        # PSO-FNN: FNN kernels and the estimator's tables (slow on first use).
         prewarm = getattr(self.controller, "prewarm", None)
         if callable(prewarm):
             prewarm(self.params.dt_s)
@@ -134,6 +139,7 @@ class ControllerNode(GraphNode):
             JointTrajectory, SUSPENSION_STATE.name, self._on_state,
             qos_profile(SUSPENSION_STATE), raw=True,  # parsed by mreseat_msgs_py.wire
         )
+        self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         self.start_diagnostics(self.params.diagnostics_period_s)
 
     def _on_state(self, data: bytes) -> None:

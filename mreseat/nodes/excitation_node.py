@@ -40,10 +40,10 @@ from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
 from mreseat_core.errors import ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
-from mreseat_msgs_py.conversions import FloorChunk, clock_from_msg, ns_to_time
+from mreseat_msgs_py.conversions import FloorChunk, clock_from_msg, floor_chunk_to_msg, ns_to_time
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import CLOCK, FLOOR_JOINT, FLOOR_TRAJECTORY
-from mreseat_msgs_py.wire import floor_chunk_to_cdr
+from mreseat_msgs_py.wire import WIRE_FALLBACK_REASON, WIRE_PATH, floor_chunk_to_cdr
 
 __all__ = ["ExcitationNode", "ExcitationParameters", "build_excitation", "create_node", "main"]
 
@@ -142,6 +142,11 @@ class ExcitationNode(GraphNode):
         self._pub = self.create_publisher(
             JointTrajectory, FLOOR_TRAJECTORY.name, qos_profile(FLOOR_TRAJECTORY)
         )
+        # packed with numpy (mreseat_msgs_py.wire); on wire's rclpy path the message itself
+        # goes out (rclpy's serialized chunk carries padding that rosbags rejects)
+        self._floor_message = (floor_chunk_to_cdr if WIRE_PATH == "struct"
+                               else floor_chunk_to_msg)
+        self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         if self.params.time_mode == "lockstep":
             self.create_subscription(Clock, CLOCK.name, self._on_clock, qos_profile(CLOCK))
         wall = RosClock(clock_type=ClockType.STEADY_TIME)
@@ -170,8 +175,7 @@ class ExcitationNode(GraphNode):
                 ex.velocity_m_per_s[i:j],
                 ex.accel_m_per_s2[i:j],
             )
-            # packed with numpy (mreseat_msgs_py.wire): ~25 us instead of ~0.8 ms
-            self._pub.publish(floor_chunk_to_cdr(chunk))
+            self._pub.publish(self._floor_message(chunk))
             self.next_index = j
             self.chunks += 1
         if self.next_index >= self.n and not self._end_sent:
