@@ -426,8 +426,8 @@ def test_wire_floor_bad_messages_raise_the_reference_error() -> None:
 
 def test_wire_floor_garbage_count_builds_no_layout(monkeypatch: pytest.MonkeyPatch) -> None:
     """A short message whose point count is large (garbage, another layout) must not make
-    the parser build an n-point layout through rclpy (~27 us a point: 2.7 s for 100000, a
-    stall of the plant's loop); it takes the general path and raises."""
+    the parser build an n-point layout through rclpy (its cost grows with n: a long stall of
+    the plant's loop for a large count); it takes the general path and raises."""
     from mreseat_msgs_py import wire
 
     asked: list[int] = []
