@@ -17,10 +17,11 @@ def test_simulate_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["simulate", "--excitation", "bell412-noise", "--controller", "skyhook",
                  "--duration", "2", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert set(doc) == {"excitation", "controller", "duration_s", "metrics"}
+    assert set(doc) == {"excitation", "controller", "duration_s", "engine", "metrics"}
     assert doc["excitation"] == "bell412-noise"
     assert doc["controller"] == "skyhook"
     assert doc["duration_s"] == 2.0
+    assert doc["engine"] == "switching"  # the engine that ran (auto: skyhook, ideal coil)
     assert set(doc["metrics"]) == KEYS
     assert 0.0 < doc["metrics"]["mean_current_a"] <= 2.0
 
@@ -30,11 +31,19 @@ def test_simulate_passive_current_and_csv(tmp_path, capsys) -> None:  # type: ig
     assert main(["simulate", "--excitation", "bump", "--controller", "passive", "--current",
                  "2", "--duration", "1.5", "--json", "--csv", str(out)]) == 0
     doc = json.loads(capsys.readouterr().out)
+    assert doc["engine"] == "constant"
     assert doc["metrics"]["mean_current_a"] == 2.0
     assert doc["metrics"]["current_sq_mean_a2"] == 4.0
     data = np.genfromtxt(out, delimiter=",", names=True)
     assert data.size == 1500
     assert "head_accel_m_per_s2" in data.dtype.names
+
+
+def test_simulate_json_names_the_step_engine_with_a_coil_model(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", "--controller", "skyhook", "--duration", "1.5", "--coil-tau",
+                 "0.02", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["engine"] == "step"
 
 
 def test_simulate_bad_inputs(capsys: pytest.CaptureFixture[str]) -> None:

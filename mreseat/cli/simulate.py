@@ -92,6 +92,7 @@ def command(args: argparse.Namespace) -> int:
         "excitation": args.excitation,
         "controller": args.controller,
         "duration_s": excitation.duration_s,
+        "engine": result.engine,
         "metrics": metrics.as_dict(),
     }
     if args.json:
