@@ -1,19 +1,20 @@
 """Speed of the offline simulation core (10 s at 1 kHz), measured side by side in one run.
 
 Targets (issue 4, this 2-core machine):
-  passive 10 s at 1 kHz             <= 5 ms per run   (scipy.signal.dlsim: ~44 ms)
+  passive 10 s at 1 kHz             <= 5 ms per run   (scipy.signal.dlsim is the reference)
   skyhook closed loop               >= 500x real time
 
 Also printed (no target), all measured in the same run: the ratio to dlsim on the same
 discretised system, the skyhook on the per-step loops (``engine="step"``, the reference
 with a ``Measurement`` per sample, and ``engine="lean"``, what ``auto`` gives a generic
 controller with an ideal coil) and their ratios to the switching engine, the per-call
-cost of the stepper the ROS plant node uses, and a 50-plant batch over the 0.1 s PSO
-window.
+cost of the stepper the ROS plant node uses (``PlantStepper.step``) and of its recursion
+alone (``PlantStepper.advance``, what the step engine calls per sample), and a 50-plant
+batch over the 0.1 s PSO window.
 
 Small matrix products are timed with one BLAS thread (``OPENBLAS_NUM_THREADS=1``, set
-below before numpy is imported): on 2 cores a multi-threaded BLAS is ~10x slower for the
-12x12 products here. Times are the best of several repeats.
+below before numpy is imported): a multi-threaded BLAS is slower for the 12x12 products
+here. Times are the best of several repeats.
 """
 
 from __future__ import annotations
@@ -83,6 +84,15 @@ def main() -> int:
             stepper.step(sample, 1.0)
 
     t_stepper = best_time(run_stepper, 3) / len(samples)
+    floor = [(sample.displacement_m, sample.velocity_m_per_s) for sample in samples]
+
+    def run_advance() -> None:
+        stepper.reset()
+        advance = stepper.advance
+        for x0, v0 in floor:
+            advance(x0, v0, 1.0)
+
+    t_advance = best_time(run_advance, 3) / len(samples)
     window = exc.head(100)
     commands = np.random.default_rng(0).uniform(0.0, 2.0, size=(50, window.n_samples))
     t_batch = best_time(lambda: simulate_batch(window, commands, cfg), 5)
@@ -108,6 +118,7 @@ def main() -> int:
          f"({duration / t_sky_lean:.0f}x real time)", ""),
         ("  ratio step / lean", f"{t_sky_step / t_sky_lean:8.1f} x", "", ""),
         ("PlantStepper.step (ROS node path)", f"{t_stepper * 1e6:8.1f} us", "per call", ""),
+        ("PlantStepper.advance (step engine)", f"{t_advance * 1e6:8.1f} us", "per call", ""),
         ("batch 50 plants x 0.1 s", f"{t_batch * 1e3:8.2f} ms", "(PSO window)", ""),
     ]
     print(f"{'case':36} {'measured':>12}  {'target':<14} status")
