@@ -1,4 +1,4 @@
-"""Bag reading and resampling (mreseat.bags) against bags written by other tools.
+"""Bag reading, resampling and the recording decoder (mreseat.bags) on bags written by other tools.
 
 Bags are written here with ``rosbags`` (sqlite3 and MCAP storage) and with ``mcap_ros2``'s
 writer (bare .mcap), i.e. not by mreseat, and read back through ``read_series``. Resampling
@@ -19,10 +19,12 @@ from mreseat.bags import (
     ReplayConfig,
     bag_info,
     load_floor_acceleration,
+    read_recording,
     read_series,
     resample,
 )
 from mreseat_core.errors import BagError, ParameterError
+from mreseat_msgs_py.topics import COIL_CURRENT_CMD, STATE_JOINTS, SUSPENSION_STATE
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 FS_HZ = 200.0
@@ -185,3 +187,59 @@ def test_bag_cli_info_and_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture
     assert got == evaluate(accel, 1000.0, "Wk").summary()
     assert main(["bag", "info", str(tmp_path / "missing")]) == 1
     assert "does not exist" in capsys.readouterr().err
+
+
+def _state(ns: int, joints: list[str], pos: list[float], vel: list[float], acc: list[float],
+           current_a: float):
+    t = TS.types
+    duration = t["builtin_interfaces/msg/Duration"](sec=0, nanosec=0)
+    point = t["trajectory_msgs/msg/JointTrajectoryPoint"](
+        positions=np.asarray(pos), velocities=np.asarray(vel), accelerations=np.asarray(acc),
+        effort=np.asarray([0.0, 0.0, current_a, 0.0]), time_from_start=duration)
+    return t["trajectory_msgs/msg/JointTrajectory"](header=_header(ns, "world"),
+                                                   joint_names=joints, points=[point])
+
+
+def test_read_recording_decodes_the_topic_contract(tmp_path: Path) -> None:
+    """suspension/state + coil topics written by rosbags (not the recorder) read back per step.
+
+    References are the written values: relative velocity = seat - floor velocity, MRE
+    deflection = connector - floor position (mreseat_msgs_py.topics.SUSPENSION_STATE).
+    """
+    n, step_ns = 5, 1_000_000
+    rows = [([0.01 * k, 0.02 * k, 0.015 * k, 0.03 * k], [0.1 * k, 0.3 * k, 0.2 * k, 0.4 * k],
+             [1.0 + k, 2.0 + k, 1.5 + k, 3.0 + k], 0.1 * k) for k in range(n)]
+    path = tmp_path / "run"
+    with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as writer:
+        state = writer.add_connection(SUSPENSION_STATE.name, SUSPENSION_STATE.msg_type,
+                                      typestore=TS)
+        cmd = writer.add_connection(COIL_CURRENT_CMD.name, COIL_CURRENT_CMD.msg_type,
+                                    typestore=TS)
+        for k, (pos, vel, acc, current) in enumerate(rows):
+            ns = k * step_ns
+            msg = _state(ns, list(STATE_JOINTS), pos, vel, acc, current)
+            writer.write(state, ns, TS.serialize_cdr(msg, SUSPENSION_STATE.msg_type))
+            data = TS.types["std_msgs/msg/Float64"](data=2.0 * current)
+            writer.write(cmd, ns, TS.serialize_cdr(data, COIL_CURRENT_CMD.msg_type))
+    rec = read_recording(path)
+    pos, vel, acc, current = (np.array([r[i] for r in rows]) for i in range(4))
+    np.testing.assert_array_equal(rec.stamp_ns, np.arange(n) * step_ns)
+    assert rec.fs_hz == pytest.approx(1000.0, rel=1e-12)
+    np.testing.assert_array_equal(rec.floor_accel_m_per_s2, acc[:, 0])
+    np.testing.assert_array_equal(rec.seat_accel_m_per_s2, acc[:, 1])
+    np.testing.assert_array_equal(rec.head_accel_m_per_s2, acc[:, 3])
+    np.testing.assert_array_equal(rec.relative_velocity_m_per_s, vel[:, 1] - vel[:, 0])
+    np.testing.assert_array_equal(rec.mre_deflection_m, pos[:, 2] - pos[:, 0])
+    np.testing.assert_array_equal(rec.coil_current_a, current)
+    np.testing.assert_array_equal(rec.command_current_a, 2.0 * current)
+    assert rec.measured_current_a.size == 0  # no coil/current topic in this bag: empty
+
+    bad = tmp_path / "bad"
+    with Writer(bad, version=8, storage_plugin=StoragePlugin.MCAP) as writer:
+        state = writer.add_connection(SUSPENSION_STATE.name, SUSPENSION_STATE.msg_type,
+                                      typestore=TS)
+        msg = _state(0, ["floor", "seat", "mre", "head"], *rows[1][:3], 0.0)
+        writer.write(state, 0, TS.serialize_cdr(msg, SUSPENSION_STATE.msg_type))
+    with pytest.raises(BagError, match=r"has joints \['floor', 'seat', 'mre', 'head'\] and 1 "
+                                       r"points; expected joints \['floor', 'seat', 'connector'"):
+        read_recording(bad)

@@ -11,7 +11,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
 
 __all__ = ["command_evaluate", "command_info", "register"]
 
@@ -32,11 +34,10 @@ def command_info(args: argparse.Namespace) -> int:
 
 def command_evaluate(args: argparse.Namespace) -> int:
     """Print the ISO 2631-1 Wk summary of the recorded accelerations; 0 on success."""
-    from mreseat.bag_signal import read_bag_signal
-    from mreseat.bags import read_recording
+    from mreseat.bags import read_bag_signal, read_recording
     from mreseat_iso2631.evaluation import evaluate
 
-    signals: dict[str, Any] = {}
+    signals: dict[str, NDArray[np.float64]] = {}
     if args.topic:
         signal = read_bag_signal(args.bag, topic=args.topic, field=args.field, fs_hz=args.fs_hz)
         fs_hz = signal.fs_hz
@@ -65,7 +66,7 @@ def command_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
-def register(subparsers: Any) -> None:
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``mreseat bag``."""
     parser = subparsers.add_parser("bag", help="inspect bags, evaluate recorded runs",
                                    description=__doc__,

@@ -21,7 +21,7 @@ import sys
 
 import numpy as np
 
-from mreseat.bag_signal import is_bag_path, read_bag_signal
+from mreseat.bags import is_bag_path, read_bag_signal
 from mreseat_core.comparison import ComparisonRow, write_rows
 from mreseat_core.errors import ParameterError
 from mreseat_iso2631.digital import digital_error, minimum_sample_rate_hz

@@ -1,27 +1,20 @@
 """One acceleration topic of a bag as a :class:`~mreseat_iso2631.sources.SampledSignal`.
 
 Bag reading is application code (rosbags/mcap); the ISO 2631 package below it only sees the
-sampled signal.
+sampled signal (``mreseat iso2631 evaluate`` and ``mreseat bag evaluate --topic``).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from mreseat.bags.reader import DEFAULT_ACCEL_FIELDS, iter_messages
+from mreseat.bags.resampling import resample
+from mreseat.bags.series import read_series
 from mreseat_core.errors import ParameterError
 from mreseat_iso2631.sources import SampledSignal
 
-__all__ = ["DEFAULT_ACCEL_FIELDS", "is_bag_path", "read_bag_signal"]
-
-
-# Scalar vertical-acceleration field of the standard message types an accelerometer publishes.
-DEFAULT_ACCEL_FIELDS: dict[str, str] = {
-    "geometry_msgs/msg/AccelStamped": "accel.linear.z",
-    "geometry_msgs/msg/Accel": "linear.z",
-    "sensor_msgs/msg/Imu": "linear_acceleration.z",
-    "std_msgs/msg/Float64": "data",
-    "std_msgs/msg/Float32": "data",
-}
+__all__ = ["is_bag_path", "read_bag_signal"]
 
 
 def is_bag_path(path: str | Path) -> bool:
@@ -43,13 +36,19 @@ def read_bag_signal(path: str | Path, *, topic: str, field: str | None = None,
     topic : str
         Topic name (a relative name matches any namespace, e.g. ``head/accel``).
     field : str, optional
-        Dotted field path; default from the message type (:data:`DEFAULT_ACCEL_FIELDS`).
+        Dotted field path; default from the message type
+        (:data:`~mreseat.bags.reader.DEFAULT_ACCEL_FIELDS`).
     fs_hz : float, optional
         Rate [Hz] to resample onto (linear interpolation on the message stamps); default:
         the record's own mean rate. A record at a uniform rate is returned sample for sample.
-    """
-    from mreseat.bags import iter_messages, read_series, resample
 
+    Raises
+    ------
+    ParameterError
+        A message type without a default field (and no ``field``), or fewer than 2 samples.
+    BagError
+        Missing bag, topic or field.
+    """
     if field is None:
         msg_type = next(iter((t for _, t, _ in iter_messages(path, topic))), "")
         if msg_type not in DEFAULT_ACCEL_FIELDS:

@@ -1,0 +1,177 @@
+"""Opening a bag, finding its topics, iterating its messages and reading a message's fields.
+
+Reads rosbag2 bag directories (MCAP or sqlite3 storage, ``metadata.yaml``) and bare ``.mcap``
+files through :class:`rosbags.highlevel.AnyReader` with the ROS 2 Jazzy typestore, so bags
+written by ``ros2 bag record``, by ``rosbags``, by Foxglove or by the mreseat recorder all work.
+Errors of rosbags (and of the storage below it) become :class:`~mreseat_core.errors.BagError`
+naming the bag. Times are int nanoseconds at this boundary.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypedDict
+
+from mreseat_core.errors import BagError
+
+if TYPE_CHECKING:
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys.store import Typestore
+
+__all__ = [
+    "DEFAULT_ACCEL_FIELDS",
+    "BagInfo",
+    "TopicInfo",
+    "bag_info",
+    "find_topic",
+    "get_field",
+    "iter_messages",
+    "stamp_ns",
+]
+
+DEFAULT_ACCEL_FIELDS: dict[str, str] = {
+    "geometry_msgs/msg/AccelStamped": "accel.linear.z",
+    "geometry_msgs/msg/Accel": "linear.z",
+    "sensor_msgs/msg/Imu": "linear_acceleration.z",
+    "std_msgs/msg/Float64": "data",
+    "std_msgs/msg/Float32": "data",
+}
+"""Scalar vertical-acceleration field of the standard message types an accelerometer publishes."""
+
+
+class TopicInfo(TypedDict):
+    """One topic of :func:`bag_info`: its ROS 2 type name and message count."""
+
+    type: str
+    count: int
+
+
+class BagInfo(TypedDict):
+    """What ``mreseat bag info`` prints (times in ns and s as the key says)."""
+
+    path: str
+    message_count: int
+    duration_s: float
+    start_time_ns: int
+    topics: dict[str, TopicInfo]
+
+
+def _typestore() -> Typestore:
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def _open(path: str | Path) -> AnyReader:
+    """An opened-on-enter AnyReader for ``path``; foreign errors become :class:`BagError`."""
+    from rosbags.highlevel import AnyReader
+
+    bag = Path(path)
+    if not bag.exists():
+        msg = f"bag {str(bag)!r} does not exist; expected a rosbag2 directory or a .mcap file"
+        raise BagError(msg)
+    try:
+        return AnyReader([bag], default_typestore=_typestore())
+    except Exception as err:
+        msg = f"cannot open bag {str(bag)!r}: {err}"
+        raise BagError(msg) from err
+
+
+def find_topic(topics: list[str], name: str) -> str:
+    """Resolve ``name`` against the bag's topic list.
+
+    An exact match wins; otherwise a relative name (``floor/accel``) matches a unique topic
+    ending in ``/floor/accel`` (any namespace).
+
+    Raises
+    ------
+    BagError
+        No topic matches, or a relative name matches more than one.
+    """
+    if name in topics:
+        return name
+    if not name.startswith("/") and f"/{name}" in topics:
+        return f"/{name}"
+    suffix = "/" + name.lstrip("/")
+    matches = [t for t in topics if t.endswith(suffix)]
+    if len(matches) == 1:
+        return matches[0]
+    if not matches:
+        msg = f"topic {name!r} is not in the bag; it has {sorted(topics)}"
+    else:
+        msg = f"topic {name!r} is ambiguous in the bag; it matches {sorted(matches)}"
+    raise BagError(msg)
+
+
+def iter_messages(path: str | Path, topic: str) -> Iterator[tuple[int, str, Any]]:
+    """Yield ``(log_time_ns, msgtype, message)`` of ``topic`` in log-time order.
+
+    ``message`` is the rosbags dataclass of ``msgtype`` (typed ``Any``: its class is built
+    from the bag's message definitions at run time).
+    """
+    reader = _open(path)
+    try:
+        with reader:
+            name = find_topic([c.topic for c in reader.connections], topic)
+            conns = [c for c in reader.connections if c.topic == name]
+            for conn, log_ns, raw in reader.messages(connections=conns):
+                try:
+                    message: Any = reader.deserialize(raw, conn.msgtype)
+                except Exception as err:
+                    msg = f"cannot decode a {conn.msgtype} message on {name!r}: {err}"
+                    raise BagError(msg) from err
+                yield int(log_ns), conn.msgtype, message
+    except BagError:
+        raise
+    except Exception as err:
+        msg = f"cannot read bag {str(path)!r}: {err}"
+        raise BagError(msg) from err
+
+
+def bag_info(path: str | Path) -> BagInfo:
+    """Topics, types, message counts and duration of a bag (for ``mreseat bag info``)."""
+    reader = _open(path)
+    try:
+        with reader:
+            topics: dict[str, TopicInfo] = {
+                c.topic: {"type": c.msgtype, "count": int(c.msgcount)} for c in reader.connections
+            }
+            duration_ns = int(reader.duration) if reader.message_count else 0
+            return {
+                "path": str(path),
+                "message_count": int(reader.message_count),
+                "duration_s": duration_ns * 1e-9,
+                "start_time_ns": int(reader.start_time) if reader.message_count else 0,
+                "topics": topics,
+            }
+    except Exception as err:
+        msg = f"cannot read bag {str(path)!r}: {err}"
+        raise BagError(msg) from err
+
+
+def get_field(message: Any, field: str, msgtype: str) -> float:
+    """The scalar at dotted ``field`` of ``message`` (integer parts index arrays).
+
+    Raises
+    ------
+    BagError
+        The path does not exist in ``msgtype``, or its value is not a number.
+    """
+    value: Any = message
+    for part in field.split("."):
+        try:
+            value = value[int(part)] if part.isdigit() else getattr(value, part)
+        except (AttributeError, IndexError, TypeError):
+            msg = f"field {field!r} does not exist in {msgtype} (failed at {part!r})"
+            raise BagError(msg) from None
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        msg = f"field {field!r} of {msgtype} is not a number (got {type(value).__name__})"
+        raise BagError(msg) from None
+
+
+def stamp_ns(stamp: Any) -> int:
+    """A ``builtin_interfaces/Time`` or ``Duration`` (``sec``, ``nanosec``) in int ns."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
