@@ -37,8 +37,16 @@ ROS_FREE_PACKAGES = ("mreseat_core", "mreseat_iso2631", "mreseat_plant", "mresea
                      "mreseat_control")
 """The libraries: never rclpy or a message package. ``mreseat_msgs_py`` is the ROS boundary's
 contract (it converts to and from the standard message types), so only its topic table is
-required to be ROS-free; ``mreseat`` is the ROS application."""
-ROS_FREE_MODULES = ("mreseat_msgs_py.topics",)
+required to be ROS-free; ``mreseat`` is the ROS application, except for the plant node's
+logic (``mreseat.plant_loop``), kept ROS-free so that it is tested without ROS."""
+ROS_FREE_MODULES = ("mreseat_msgs_py.topics", "mreseat.plant_loop", "mreseat.recording",
+                    "mreseat.runtime.timer_slack", "mreseat.runtime.path_report")
+"""Modules (a package: with its submodules) outside ``ROS_FREE_PACKAGES`` that are ROS-free."""
+
+
+def _ros_free(module: str) -> bool:
+    return _package(module) in ROS_FREE_PACKAGES or any(
+        module == m or module.startswith(f"{m}.") for m in ROS_FREE_MODULES)
 
 
 def _module_name(path: Path) -> str:
@@ -166,8 +174,7 @@ def test_the_cycle_finder_finds_a_cycle() -> None:
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 
-@pytest.mark.parametrize("module", sorted(
-    m for m in MODULES if _package(m) in ROS_FREE_PACKAGES or m in ROS_FREE_MODULES))
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if _ros_free(m)))
 def test_no_ros_in_the_libraries(module: str) -> None:
     ros = sorted(t for t in GRAPH[module] if t.split(".")[0] in ROS_MODULES)
     assert not ros, f"{module} imports {ros}; only mreseat and mreseat_msgs_py may import ROS"
@@ -213,7 +220,7 @@ def _imported_after(statement: str) -> set[str]:
 
 def test_every_library_module_imports_without_ros() -> None:
     """The walk's module names are real modules, and importing all of them loads no ROS."""
-    names = sorted(m for m in MODULES if _package(m) in ROS_FREE_PACKAGES
+    names = sorted(m for m in MODULES if _ros_free(m)
                    and not m.endswith("__main__") and "figures" not in m)
     loaded = _imported_after("\n".join(f"import {name}" for name in names))
     assert set(names) <= loaded
