@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from mreseat_control.registry import make_controller
+from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Controller, Measurement
 from mreseat_plant.excitation import FloorExcitation, make_excitation
 from mreseat_plant.simulation import (
@@ -249,3 +250,14 @@ def test_no_engine_reads_private_attributes_of_other_objects() -> None:
                              and node.value.id in ("self", "cls"))):
                 offenders.append(f"{path.name}:{node.lineno} .{node.attr}")
     assert not offenders, offenders
+
+
+def test_a_run_names_a_bad_excitation_with_or_without_a_plant() -> None:
+    plant = default_plant_for(SimulationConfig(), 1e-3)
+    for given in (None, plant):
+        with pytest.raises(ParameterError, match="is not a FloorExcitation"):
+            simulate((0.0, 1.0), make_controller("skyhook"), plant=given)  # type: ignore[arg-type]
+        with pytest.raises(ParameterError, match="is not a FloorExcitation"):
+            simulate_batch([0.0], np.zeros((1, 1)), plant=given)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="differs from the plant step"):
+        simulate(make_excitation("bump", 0.1, 500.0), make_controller("skyhook"), plant=plant)

@@ -17,9 +17,9 @@ from numpy.typing import ArrayLike, NDArray
 from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_core.interfaces import BatchController, BatchMeasurement, Controller
 from mreseat_plant.excitation.profiles import FloorExcitation
-from mreseat_plant.simulation.checks import check_excitation
+from mreseat_plant.simulation.checks import plant_for_run
 from mreseat_plant.simulation.coil import make_coil_driver
-from mreseat_plant.simulation.config import SimulationConfig, plant_for
+from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.plant import DiscretePlant
 from mreseat_plant.simulation.results import BatchResult
 from mreseat_plant.simulation.stepper import initial_state_vector
@@ -60,8 +60,7 @@ def simulate_batch(excitation: FloorExcitation,
     if cfg.mre_frequency != "fixed":
         msg = "simulate_batch needs mre_frequency='fixed'; use simulate() per plant for 'online'"
         raise ParameterError(msg)
-    p = plant_for(plant, cfg, excitation.dt_s)
-    check_excitation(excitation, p)
+    p = plant_for_run(plant, cfg, excitation)
     n = excitation.n_samples
     open_loop: NDArray[np.float64] | None = None
     batch_ctrl: BatchController | None = None

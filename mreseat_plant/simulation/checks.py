@@ -1,4 +1,4 @@
-"""Checks of an offline run: the excitation against the plant, divergence, the strain limit."""
+"""Checks of an offline run: its plant and excitation, divergence, the MRE strain limit."""
 
 from __future__ import annotations
 
@@ -7,9 +7,16 @@ from numpy.typing import NDArray
 
 from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_plant.excitation.profiles import FloorExcitation
+from mreseat_plant.simulation.config import SimulationConfig, plant_for
 from mreseat_plant.simulation.plant import DiscretePlant
 
-__all__ = ["DIVERGENCE_LIMIT_M", "MRE_STRAIN_LIMIT", "check_excitation", "check_states"]
+__all__ = [
+    "DIVERGENCE_LIMIT_M",
+    "MRE_STRAIN_LIMIT",
+    "check_excitation",
+    "check_states",
+    "plant_for_run",
+]
 
 DIVERGENCE_LIMIT_M = 10.0
 """A displacement beyond this [m] means the recursion diverged (an unstable discretisation)."""
@@ -34,6 +41,23 @@ def check_excitation(excitation: FloorExcitation, plant: DiscretePlant) -> None:
         msg = (f"excitation sample interval {excitation.dt_s!r} s differs from the plant step "
                f"dt_s={plant.dt_s!r} s")
         raise ParameterError(msg)
+
+
+def plant_for_run(plant: DiscretePlant | None, config: SimulationConfig,
+                  excitation: FloorExcitation) -> DiscretePlant:
+    """The plant of a run: ``plant``, or the config's default at the excitation's step.
+
+    Raises
+    ------
+    ParameterError
+        See :func:`check_excitation` and :func:`~mreseat_plant.simulation.config.plant_for`.
+    """
+    if not isinstance(excitation, FloorExcitation):
+        msg = f"excitation={excitation!r} is not a FloorExcitation"
+        raise ParameterError(msg)
+    resolved = plant_for(plant, config, excitation.dt_s)
+    check_excitation(excitation, resolved)
+    return resolved
 
 
 def check_states(states: NDArray[np.float64], plant: DiscretePlant,

@@ -12,8 +12,8 @@ import numpy as np
 
 from mreseat_core.errors import ParameterError
 from mreseat_plant.excitation.profiles import FloorExcitation
-from mreseat_plant.simulation.checks import check_excitation
-from mreseat_plant.simulation.config import SimulationConfig, plant_for
+from mreseat_plant.simulation.checks import plant_for_run
+from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.modal import constant_current_states
 from mreseat_plant.simulation.plant import DiscretePlant
 from mreseat_plant.simulation.results import SimulationResult, build_result
@@ -73,8 +73,7 @@ def simulate_constant_current(excitation: FloorExcitation, current_a: float,
         ``phi`` of the level is (nearly) defective, or the run diverged.
     """
     cfg = config or SimulationConfig()
-    p = plant_for(plant, cfg, excitation.dt_s)
-    check_excitation(excitation, p)
+    p = plant_for_run(plant, cfg, excitation)
     current = float(current_a)
     if not np.isfinite(current):
         msg = f"current_a={current_a!r} is not finite; expected 0..{p.max_current_a} A"

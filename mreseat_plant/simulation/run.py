@@ -36,8 +36,8 @@ from typing import NamedTuple
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Controller, SwitchingController
 from mreseat_plant.excitation.profiles import FloorExcitation
-from mreseat_plant.simulation.checks import check_excitation
-from mreseat_plant.simulation.config import SimulationConfig, plant_for
+from mreseat_plant.simulation.checks import plant_for_run
+from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.engine_constant import constant_applies, simulate_constant_current
 from mreseat_plant.simulation.engine_lean import lean_applies, run_lean
 from mreseat_plant.simulation.engine_step import run_step
@@ -95,9 +95,10 @@ def choose_engine(engine: str, controller: Controller, config: SimulationConfig,
         An unknown name, or an engine requested by name that cannot reproduce this run.
     """
     _check_engine_name(engine)
-    constant = _constant_current_of(controller)
-    if engine in ("auto", "constant") and constant is not None and constant_applies(
-            config, constant, plant):
+    if engine == "step":
+        return EngineChoice("step", "requested")
+    constant = _constant_current_of(controller) if engine in ("auto", "constant") else None
+    if constant is not None and constant_applies(config, constant, plant):
         if engine == "constant":
             return EngineChoice("constant", "requested")
         level = plant.level_at(min(max(constant, 0.0), plant.max_current_a), config.mre_freq_hz)
@@ -125,8 +126,6 @@ def choose_engine(engine: str, controller: Controller, config: SimulationConfig,
     if engine == "lean":
         msg = "engine='lean' needs an ideal coil (coil=None) and mre_frequency='fixed'"
         raise ParameterError(msg)
-    if engine == "step":
-        return EngineChoice("step", "requested")
     reasons = []
     if config.coil is not None:
         reasons.append("coil model")
@@ -164,13 +163,12 @@ def simulate(excitation: FloorExcitation, controller: Controller,
     if not isinstance(controller, Controller):
         msg = f"controller={controller!r} does not implement mreseat_core.interfaces.Controller"
         raise ParameterError(msg)
-    p = plant_for(plant, cfg, excitation.dt_s)
-    check_excitation(excitation, p)
+    p = plant_for_run(plant, cfg, excitation)
     choice = choose_engine(engine, controller, cfg, p)
     logger.debug("simulate %s on %s: %s engine (%s)", controller.name, excitation.name,
                  choice.engine, choice.reason)
-    constant = _constant_current_of(controller)
-    if choice.engine == "constant" and constant is not None:
+    constant = _constant_current_of(controller) if choice.engine == "constant" else None
+    if constant is not None:
         controller.reset()
         return simulate_constant_current(excitation, constant, cfg, plant=p,
                                          controller_name=controller.name)

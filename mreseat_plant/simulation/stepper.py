@@ -226,7 +226,7 @@ class PlantStepper:
 
     @property
     def steps_taken(self) -> int:
-        """Number of :meth:`step` calls since :meth:`reset`."""
+        """Number of :meth:`step` (or :meth:`advance`) calls since :meth:`reset`."""
         return self._k
 
     @property
@@ -280,7 +280,7 @@ class PlantStepper:
 
     def advance(self, floor_displacement_m: float, floor_velocity_m_per_s: float,
                 command_current_a: float) -> NDArray[np.float64]:
-        """The plant recursion: one step of :meth:`step` without its checks and record.
+        """The plant recursion: :meth:`step` without its sample checks and output record.
 
         The first call after :meth:`reset` sets the initial state from the floor sample and
         returns the initial outputs (``command_current_a`` is not used); every later call
