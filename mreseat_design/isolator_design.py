@@ -19,7 +19,13 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import Bounds, NonlinearConstraint, differential_evolution, minimize
+from scipy.optimize import (
+    Bounds,
+    NonlinearConstraint,
+    OptimizeResult,
+    differential_evolution,
+    minimize,
+)
 
 from mreseat_core.errors import ParameterError
 from mreseat_plant.mre.magnetic_circuit import (
@@ -107,11 +113,17 @@ class DesignResult:
     success: bool = True
 
 
+def _geometry(x: NDArray[np.float64], xc_mm: float) -> IsolatorGeometry:
+    """The geometry of ``theta = [x1..x6]`` (Eq. 4-18) with the fixed ``xc_mm``."""
+    x1, x2, x3, x4, x5, x6 = (float(v) for v in x)
+    return IsolatorGeometry(x1, x2, x3, x4, x5, x6, xc_mm=xc_mm)
+
+
 def _constraints(
     x: NDArray[np.float64], xc_mm: float, limits: DesignLimits, constants: CircuitConstants,
     material: MreMaterial, reading: PadReading,
 ) -> dict[str, float]:
-    g = IsolatorGeometry(*map(float, x), xc_mm=xc_mm)
+    g = _geometry(x, xc_mm)
     r = analyse_circuit(g, constants)
     a_over_l = pad_area_over_thickness_m(r, reading)
     b_on = r.b_per_current_t_per_a * limits.current_a
@@ -159,7 +171,7 @@ def design_isolator(
     seed : int
         Seed of the differential evolution (an ``np.random.Generator`` is built from it).
     maxiter, popsize : int
-        Budget of the global search; small values keep tests fast.
+        Budget of the global search (generations; population size per variable).
     round_wire_to_awg : bool
         Round x6 up to the next AWG bare diameter and re-polish the rest.
     progress : bool
@@ -174,7 +186,7 @@ def design_isolator(
     def objective(x: NDArray[np.float64]) -> float:
         nonlocal evaluations
         evaluations += 1
-        r = analyse_circuit(IsolatorGeometry(*map(float, x), xc_mm=xc_mm), cst)
+        r = analyse_circuit(_geometry(x, xc_mm), cst)
         return -r.b_per_current_t_per_a * lim.current_a
 
     def cons_vector(x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -186,15 +198,14 @@ def design_isolator(
 
         pbar = tqdm(total=maxiter, desc="isolator DE", file=sys.stderr, leave=False)
 
-    def tick(*_: object, **__: object) -> bool:
+    def tick(intermediate_result: OptimizeResult) -> None:
         if pbar is not None:
             pbar.update(1)
-        return False
 
     de = differential_evolution(
         objective,
         Bounds(lo, hi),
-        constraints=(NonlinearConstraint(cons_vector, 0.0, np.inf),),
+        constraints=NonlinearConstraint(cons_vector, 0.0, np.inf),
         seed=np.random.default_rng(seed),
         maxiter=maxiter,
         popsize=popsize,
@@ -206,42 +217,37 @@ def design_isolator(
         pbar.close()
 
     def polish(x0: NDArray[np.float64], fixed_x6: float | None) -> NDArray[np.float64]:
-        if fixed_x6 is None:
-            fun, cons_fun, x_init, bnds = objective, cons_vector, x0, list(zip(lo, hi, strict=True))
-        else:
-            def fun(y: NDArray[np.float64]) -> float:
-                return objective(np.append(y, fixed_x6))
+        """SLSQP over the free variables scaled to [0, 1]; x6 held at ``fixed_x6`` if given."""
+        n_free = 6 if fixed_x6 is None else 5
+        base = lo[:n_free]
+        scale = hi[:n_free] - base
 
-            def cons_fun(y: NDArray[np.float64]) -> NDArray[np.float64]:
-                return cons_vector(np.append(y, fixed_x6))
-
-            x_init, bnds = x0[:5], list(zip(lo[:5], hi[:5], strict=True))
-        scale = np.array([b[1] - b[0] for b in bnds])
-        base = np.array([b[0] for b in bnds])
+        def full(y: NDArray[np.float64]) -> NDArray[np.float64]:
+            return y if fixed_x6 is None else np.append(y, fixed_x6)
 
         def f_scaled(z: NDArray[np.float64]) -> float:
-            return fun(base + z * scale)
+            return objective(full(base + z * scale))
 
         def c_scaled(z: NDArray[np.float64]) -> NDArray[np.float64]:
-            return cons_fun(base + z * scale)
+            return cons_vector(full(base + z * scale))
 
+        z0 = (x0[:n_free] - base) / scale
         res = minimize(
-            f_scaled, (np.asarray(x_init) - base) / scale, method="SLSQP",
-            bounds=[(0.0, 1.0)] * len(bnds),
-            constraints=({"type": "ineq", "fun": c_scaled},),
+            f_scaled, z0, method="SLSQP",
+            bounds=Bounds(np.zeros(n_free), np.ones(n_free)),
+            constraints=NonlinearConstraint(c_scaled, 0.0, np.inf),
             options={"maxiter": 500, "ftol": 1e-12},
         )
         z = np.clip(res.x, 0.0, 1.0)
         if np.min(c_scaled(z)) < -1e-6:  # keep the feasible start if SLSQP wandered off
-            z = (np.asarray(x_init) - base) / scale
-        y = base + z * scale
-        return y if fixed_x6 is None else np.append(y, fixed_x6)
+            z = z0
+        return full(base + z * scale)
 
     x = polish(np.asarray(de.x, dtype=float), None)
     if round_wire_to_awg:
         x6 = awg_at_least(float(x[5]))
         x = polish(np.append(x[:5], x6), x6)
-    geometry = IsolatorGeometry(*map(float, x), xc_mm=xc_mm)
+    geometry = _geometry(x, xc_mm)
     report = analyse_circuit(geometry, cst)
     cons = _constraints(x, xc_mm, lim, cst, material, reading)
     a_over_l = pad_area_over_thickness_m(report, reading)

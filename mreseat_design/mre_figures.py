@@ -53,12 +53,14 @@ def write_chapter_4_figures(out_dir: str | Path = "out/figures") -> list[Path]:
     plt.close(fig)
 
     # Moduli vs f (Figs 4.4/4.5/4.8/4.9 model curves).
-    f = np.linspace(0.2, 10.0, 200)
+    freqs_hz = np.linspace(0.2, 10.0, 200)
     fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
     for col, (mat, title) in enumerate(materials):
         for bt in (0.0, 0.2, 0.4, 0.6, 0.8, 1.0):
-            axes[0, col].plot(f, mat.storage_modulus_pa(bt, f) / 1e3, label=f"{bt:g} T")
-            axes[1, col].plot(f, mat.loss_modulus_pa(bt, f) / 1e3, label=f"{bt:g} T")
+            axes[0, col].plot(freqs_hz, mat.storage_modulus_pa(bt, freqs_hz) / 1e3,
+                              label=f"{bt:g} T")
+            axes[1, col].plot(freqs_hz, mat.loss_modulus_pa(bt, freqs_hz) / 1e3,
+                              label=f"{bt:g} T")
         axes[0, col].set_title(title)
         axes[0, col].set_ylabel("G' [kPa]")
         axes[1, col].set_ylabel("G'' [kPa]")

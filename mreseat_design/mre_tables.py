@@ -146,6 +146,3 @@ def reproduce_tables_4_3_to_4_5(
     """Rows of Tables 4.3-4.5 (and Eq. 4-23) beside the thesis; the lead's demo calls this."""
     return rows_from_results(chapter_4_results(seed=seed, de_maxiter=de_maxiter,
                                                de_popsize=de_popsize, progress=progress))
-
-
-
