@@ -8,7 +8,7 @@ callbacks and a pacing thread share the state).
 ``lockstep``
     Step 0 is taken once the run starts; step ``k`` once the reply (one measured current)
     to step ``k-1``'s state arrived and floor sample ``k`` is buffered: the loop of the
-    offline :func:`mreseat_plant.simulation.core.simulate`. No reply within
+    offline :func:`mreseat_plant.simulation.run.simulate`. No reply within
     ``command_timeout_s`` is a defined case: the last current is held, the step taken and
     ``late_commands`` counted. The reply carries no sequence number, so the next reply is
     taken as the reply to the newest state; a second reply to one state only updates the
