@@ -240,6 +240,7 @@ def test_read_recording_decodes_the_topic_contract(tmp_path: Path) -> None:
                                       typestore=TS)
         msg = _state(0, ["floor", "seat", "mre", "head"], *rows[1][:3], 0.0)
         writer.write(state, 0, TS.serialize_cdr(msg, SUSPENSION_STATE.msg_type))
-    with pytest.raises(BagError, match=r"has joints \['floor', 'seat', 'mre', 'head'\] and 1 "
-                                       r"points; expected joints \['floor', 'seat', 'connector'"):
+    with pytest.raises(BagError, match=r"'suspension/state' message has joints \['floor', "
+                                       r"'seat', 'mre', 'head'\]; expected \['floor', 'seat', "
+                                       r"'connector', 'head'\]"):
         read_recording(bad)

@@ -9,7 +9,7 @@ naming the bag. Times are int nanoseconds at this boundary.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypedDict
 
@@ -27,6 +27,7 @@ __all__ = [
     "find_topic",
     "get_field",
     "iter_messages",
+    "iter_topics",
     "stamp_ns",
 ]
 
@@ -110,18 +111,52 @@ def iter_messages(path: str | Path, topic: str) -> Iterator[tuple[int, str, Any]
     ``message`` is the rosbags dataclass of ``msgtype`` (typed ``Any``: its class is built
     from the bag's message definitions at run time).
     """
+    for _, log_ns, msgtype, message in iter_topics(path, (topic,)):
+        yield log_ns, msgtype, message
+
+
+def iter_topics(
+    path: str | Path, topics: Sequence[str], *, optional: Collection[str] = ()
+) -> Iterator[tuple[str, int, str, Any]]:
+    """Yield ``(topic, log_time_ns, msgtype, message)`` of several topics in one pass.
+
+    Messages come in log-time order; ``topic`` is the name as requested (before
+    :func:`find_topic` resolved it). Each topic keeps the order :func:`iter_messages` gives it.
+
+    Parameters
+    ----------
+    path : str or Path
+        rosbag2 directory or bare ``.mcap`` file.
+    topics : sequence of str
+        Topic names (relative names match any namespace).
+    optional : collection of str
+        Those of ``topics`` the bag may lack (or match ambiguously): they are skipped.
+
+    Raises
+    ------
+    BagError
+        Missing bag or required topic, undecodable message, unreadable storage.
+    """
     reader = _open(path)
     try:
         with reader:
-            name = find_topic([c.topic for c in reader.connections], topic)
-            conns = [c for c in reader.connections if c.topic == name]
+            names = [c.topic for c in reader.connections]
+            requested: dict[str, list[str]] = {}
+            for topic in topics:
+                try:
+                    requested.setdefault(find_topic(names, topic), []).append(topic)
+                except BagError:
+                    if topic not in optional:
+                        raise
+            conns = [c for c in reader.connections if c.topic in requested]
             for conn, log_ns, raw in reader.messages(connections=conns):
                 try:
                     message: Any = reader.deserialize(raw, conn.msgtype)
                 except Exception as err:
-                    msg = f"cannot decode a {conn.msgtype} message on {name!r}: {err}"
+                    msg = f"cannot decode a {conn.msgtype} message on {conn.topic!r}: {err}"
                     raise BagError(msg) from err
-                yield int(log_ns), conn.msgtype, message
+                for topic in requested[conn.topic]:
+                    yield topic, int(log_ns), conn.msgtype, message
     except BagError:
         raise
     except Exception as err:

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mreseat.bags.reader import iter_messages, stamp_ns
+from mreseat.bags.reader import iter_topics, stamp_ns
 from mreseat_core.errors import BagError
 from mreseat_msgs_py.topics import (
     COIL_CURRENT,
@@ -61,38 +61,52 @@ class Recording:
         return float(1e9 / np.median(np.diff(self.stamp_ns)))
 
 
-def _state_row(message: Any, msgtype: str, topic: str) -> tuple[float, ...]:
-    """Floor/seat/head acceleration, floor/seat/relative velocity, MRE deflection, current."""
-    if msgtype != SUSPENSION_STATE.msg_type:
-        msg = f"{topic!r} carries {msgtype}; expected {SUSPENSION_STATE.msg_type}"
-        raise BagError(msg)
-    names = list(message.joint_names)
-    missing = [j for j in STATE_JOINTS if j not in names]
-    if missing or not message.points:
-        msg = (f"{topic!r} message has joints {names} and {len(message.points)} points; "
-               f"expected joints {list(STATE_JOINTS)} and one point")
-        raise BagError(msg)
-    f, s, c, h = (names.index(j) for j in (_FLOOR, _SEAT, _CONNECTOR, _HEAD))
-    point = message.points[0]
-    pos, vel, acc, effort = point.positions, point.velocities, point.accelerations, point.effort
-    return (
-        float(acc[f]),
-        float(acc[s]),
-        float(acc[h]),
-        float(vel[f]),
-        float(vel[s]),
-        float(vel[s]) - float(vel[f]),
-        float(pos[c]) - float(pos[f]),
-        float(effort[c]) if len(effort) > c else math.nan,
-    )
+class _StateDecoder:
+    """``suspension/state`` messages to table rows, checked against the topic contract.
 
+    A row is floor/seat/head acceleration, floor/seat/relative velocity, MRE deflection and
+    the measured coil current. The joint indices are looked up once per distinct
+    ``joint_names`` list (every message of a recording has the same one).
+    """
 
-def _scalar_topic(path: str | Path, topic: str) -> NDArray[np.float64]:
-    """``data`` of a Float64 topic in publication order; empty if the bag lacks the topic."""
-    try:
-        return np.asarray([float(m.data) for _, _, m in iter_messages(path, topic)])
-    except BagError:
-        return np.zeros(0)
+    def __init__(self, topic: str) -> None:
+        self.topic = topic
+        self._names: list[str] | None = None
+        self._index = (0, 0, 0, 0)
+
+    def _indices(self, names: list[str]) -> tuple[int, int, int, int]:
+        if names != self._names:
+            if any(j not in names for j in STATE_JOINTS):
+                msg = (f"{self.topic!r} message has joints {names}; expected "
+                       f"{list(STATE_JOINTS)}")
+                raise BagError(msg)
+            self._names = names
+            self._index = (names.index(_FLOOR), names.index(_SEAT), names.index(_CONNECTOR),
+                           names.index(_HEAD))
+        return self._index
+
+    def row(self, message: Any, msgtype: str) -> tuple[float, ...]:
+        """One step of ``message`` (raises :class:`BagError` if it breaks the contract)."""
+        if msgtype != SUSPENSION_STATE.msg_type:
+            msg = f"{self.topic!r} carries {msgtype}; expected {SUSPENSION_STATE.msg_type}"
+            raise BagError(msg)
+        f, s, c, h = self._indices(list(message.joint_names))
+        if not message.points:
+            msg = f"{self.topic!r} message has no points; expected one"
+            raise BagError(msg)
+        point = message.points[0]
+        pos, vel, acc = point.positions, point.velocities, point.accelerations
+        effort = point.effort
+        return (
+            float(acc[f]),
+            float(acc[s]),
+            float(acc[h]),
+            float(vel[f]),
+            float(vel[s]),
+            float(vel[s]) - float(vel[f]),
+            float(pos[c]) - float(pos[f]),
+            float(effort[c]) if len(effort) > c else math.nan,
+        )
 
 
 def read_recording(
@@ -104,7 +118,7 @@ def read_recording(
     """Read a bag recorded from the graph back into arrays (for the ISO 2631 summary).
 
     ``command_topic``/``current_topic`` name the coil topics when they were remapped (a real
-    driver's topics); missing coil topics give empty arrays.
+    driver's topics); missing coil topics give empty arrays. The bag is read in one pass.
 
     Raises
     ------
@@ -112,11 +126,18 @@ def read_recording(
         If the bag lacks ``suspension/state`` or a message of it breaks the contract.
     """
     topic = SUSPENSION_STATE.name
+    decoder = _StateDecoder(topic)
     stamps: list[int] = []
     rows: list[tuple[float, ...]] = []
-    for _, msgtype, message in iter_messages(path, topic):
-        rows.append(_state_row(message, msgtype, topic))
-        stamps.append(stamp_ns(message.header.stamp))
+    currents: dict[str, list[float]] = {command_topic: [], current_topic: []}
+    coil_topics = tuple(currents)
+    for name, _, msgtype, message in iter_topics(path, (topic, *coil_topics),
+                                                  optional=coil_topics):
+        if name == topic:
+            rows.append(decoder.row(message, msgtype))
+            stamps.append(stamp_ns(message.header.stamp))
+        else:
+            currents[name].append(float(message.data))
     if not rows:
         msg = f"bag {str(path)!r} has no {topic} messages"
         raise BagError(msg)
@@ -133,7 +154,7 @@ def read_recording(
         relative_velocity_m_per_s=table[:, 5],
         mre_deflection_m=table[:, 6],
         coil_current_a=table[:, 7],
-        command_current_a=_scalar_topic(path, command_topic),
-        measured_current_a=_scalar_topic(path, current_topic),
+        command_current_a=np.asarray(currents[command_topic], dtype=float),
+        measured_current_a=np.asarray(currents[current_topic], dtype=float),
         stamp_ns=stamp_arr,
     )
