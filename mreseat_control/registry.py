@@ -19,7 +19,7 @@ __all__ = ["CONTROLLERS", "controller_names", "controller_options", "make_contro
 CONTROLLERS: dict[str, str] = {
     "passive": "mreseat_control.passive:PassiveController",  # option current_a [A]
     "skyhook": "mreseat_control.skyhook:SkyhookController",  # Eq. 5-18
-    "psofnn": "mreseat_control.psofnn:make_psofnn_controller",  # sections 5.4-5.5
+    "psofnn": "mreseat_control.psofnn.controller:make_psofnn_controller",  # sections 5.4-5.5
     "scheduled": "mreseat_control.scheduled:ScheduledController",  # best-current map at f_dom
     "best-constant": "mreseat_control.best_constant:BestConstantController",  # option excitation
     "bound": "mreseat_control.bound:OfflineBoundController",  # offline, option excitation

@@ -63,7 +63,8 @@ def write_section_5_6_figures(out_dir: str | Path = "out/figures", *, seed: int 
     import matplotlib.pyplot as plt
 
     from mreseat_control.passive import PassiveController
-    from mreseat_control.psofnn import PsoFnnController, load_parameters
+    from mreseat_control.psofnn.controller import PsoFnnController
+    from mreseat_control.psofnn.parameters import load_parameters
     from mreseat_control.skyhook import SkyhookController
     from mreseat_iso2631 import apply_weighting
     from mreseat_plant.excitation.profiles import make_excitation

@@ -76,7 +76,8 @@ class ControllerRun:
 
 def _thesis_controllers(parameters: Any = None) -> dict[str, Callable[[], Controller]]:
     from mreseat_control.passive import PassiveController
-    from mreseat_control.psofnn import PsoFnnController, load_parameters
+    from mreseat_control.psofnn.controller import PsoFnnController
+    from mreseat_control.psofnn.parameters import load_parameters
     from mreseat_control.skyhook import SkyhookController
 
     params = parameters if parameters is not None else load_parameters()
@@ -99,7 +100,7 @@ def run_thesis_cases(table: str, *, seed: int = 0, config: Any = None,
                      parameters: Any = None, duration_s: float | None = None,
                      ) -> dict[str, ControllerRun]:
     """Simulate the three cases of thesis Table ``table`` ("5.3" or "5.4")."""
-    from mreseat_control.psofnn import PsoFnnController
+    from mreseat_control.psofnn.controller import PsoFnnController
     from mreseat_plant.excitation.profiles import make_excitation
 
     spec = THESIS_TABLES[table]
@@ -117,8 +118,12 @@ def run_thesis_cases(table: str, *, seed: int = 0, config: Any = None,
 
 
 def _thesis_alpha_beta() -> Any:
-    from mreseat_control.fnn import FnnParameters
-    from mreseat_control.psofnn import THESIS_ALPHA_M_PER_S2, THESIS_BETA_M_PER_S, PsoFnnParameters
+    from mreseat_control.fnn.parameters import FnnParameters
+    from mreseat_control.psofnn.parameters import (
+        THESIS_ALPHA_M_PER_S2,
+        THESIS_BETA_M_PER_S,
+        PsoFnnParameters,
+    )
 
     return PsoFnnParameters(fnn=FnnParameters(alpha_m_per_s2=THESIS_ALPHA_M_PER_S2,
                                               beta_m_per_s=THESIS_BETA_M_PER_S),
@@ -219,7 +224,8 @@ def _comparison_controllers(excitation: Any, config: Any, bound_segments: int,
     from mreseat_control.best_constant import BestConstantController
     from mreseat_control.bound import OfflineBoundController
     from mreseat_control.passive import PassiveController
-    from mreseat_control.psofnn import PsoFnnController, load_parameters
+    from mreseat_control.psofnn.controller import PsoFnnController
+    from mreseat_control.psofnn.parameters import load_parameters
     from mreseat_control.scheduled import ScheduledController
     from mreseat_control.skyhook import SkyhookController
     from mreseat_control.stiffness_switching import StiffnessSwitchingController

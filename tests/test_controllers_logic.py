@@ -7,11 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from mreseat_control.scheduled import (
-    DominantFrequencyEstimator,
-    EstimatorParameters,
-    ScheduledController,
-)
+from mreseat_control.dominant_frequency import DominantFrequencyEstimator, EstimatorParameters
+from mreseat_control.scheduled import ScheduledController
 from mreseat_control.stiffness_switching import StiffnessSwitchingController
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Measurement

@@ -13,13 +13,13 @@ import pytest
 
 from mreseat_control.best_constant import BestConstantController, find_best_constant_current
 from mreseat_control.bound import TrajectoryController, offline_bound
-from mreseat_control.fnn import FnnParameters
+from mreseat_control.fnn.parameters import FnnParameters
 from mreseat_control.passive import PassiveController
 from mreseat_control.pso import PsoOptions
-from mreseat_control.psofnn import (
+from mreseat_control.psofnn.controller import PsoFnnController
+from mreseat_control.psofnn.parameters import PsoFnnParameters
+from mreseat_control.psofnn.training import (
     FlcBatchController,
-    PsoFnnController,
-    PsoFnnParameters,
     TrainingOptions,
     flc_fitness,
     train_psofnn,

@@ -9,7 +9,7 @@ import pytest
 
 from mreseat.cli import main
 from mreseat_control.passive import PassiveController
-from mreseat_control.psofnn import load_parameters
+from mreseat_control.psofnn.parameters import load_parameters
 from mreseat_control.skyhook import SkyhookController
 from mreseat_control.thesis_tables import THESIS_TABLES, format_thesis_layout
 from mreseat_core.comparison import ComparisonRow

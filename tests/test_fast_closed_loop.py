@@ -17,9 +17,11 @@ import math
 import numpy as np
 import pytest
 
-from mreseat_control.fnn import FnnParameters, MamdaniFnn
-from mreseat_control.psofnn import PsoFnnController
-from mreseat_control.scheduled import DominantFrequencyEstimator, ScheduledController
+from mreseat_control.dominant_frequency import DominantFrequencyEstimator
+from mreseat_control.fnn.network import MamdaniFnn
+from mreseat_control.fnn.parameters import FnnParameters
+from mreseat_control.psofnn.controller import PsoFnnController
+from mreseat_control.scheduled import ScheduledController
 from mreseat_control.skyhook import SkyhookController
 from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_core.interfaces import Measurement, OfflineStepController

@@ -8,15 +8,15 @@ from pathlib import Path
 
 import pytest
 
-from mreseat_control.fnn import FnnParameters
-from mreseat_control.psofnn import (
+from mreseat_control.dominant_frequency import EstimatorParameters
+from mreseat_control.fnn.parameters import FnnParameters
+from mreseat_control.psofnn.controller import PsoFnnController
+from mreseat_control.psofnn.parameters import (
     PSOFNN_SCHEMA_VERSION,
-    PsoFnnController,
     PsoFnnParameters,
     load_parameters,
     save_parameters,
 )
-from mreseat_control.scheduled import EstimatorParameters
 from mreseat_core.errors import ConfigError
 from mreseat_core.interfaces import Measurement
 
@@ -97,7 +97,7 @@ def test_online_learning_moves_output_to_desired_current() -> None:
 def test_packaged_parameters_are_reproduced_by_training() -> None:
     """mreseat_control/data/psofnn_default.json is what `mreseat train psofnn` (seed 0, the
     defaults recorded in the file) produces."""
-    from mreseat_control.psofnn import TrainingOptions, train_psofnn
+    from mreseat_control.psofnn.training import TrainingOptions, train_psofnn
 
     packaged = load_parameters()
     t = packaged.training

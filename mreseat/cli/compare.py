@@ -50,7 +50,7 @@ def command(args: argparse.Namespace) -> int:
     """Print Tables 5.3/5.4 (and optionally the controller comparison)."""
     from pathlib import Path
 
-    from mreseat_control.psofnn import load_parameters
+    from mreseat_control.psofnn.parameters import load_parameters
     from mreseat_control.thesis_tables import (
         comparison_rows,
         format_comparison_table,

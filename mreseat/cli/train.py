@@ -66,7 +66,8 @@ def register_psofnn(children: argparse._SubParsersAction) -> None:  # type: igno
 def command_psofnn(args: argparse.Namespace) -> int:
     """Train, save and print the PSO-FNN parameters."""
     from mreseat_control.pso import PsoOptions
-    from mreseat_control.psofnn import TrainingOptions, save_parameters, train_psofnn
+    from mreseat_control.psofnn.parameters import save_parameters
+    from mreseat_control.psofnn.training import TrainingOptions, train_psofnn
 
     options = TrainingOptions(excitation=args.excitation, seed=args.seed,
                               window_s=args.window,
