@@ -10,6 +10,7 @@ naming the bag. Times are int nanoseconds at this boundary.
 from __future__ import annotations
 
 from collections.abc import Collection, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypedDict
 
@@ -17,6 +18,7 @@ from mreseat_core.errors import BagError
 
 if TYPE_CHECKING:
     from rosbags.highlevel import AnyReader
+    from rosbags.interfaces import Connection
     from rosbags.typesys.store import Typestore
 
 __all__ = [
@@ -105,14 +107,43 @@ def find_topic(topics: list[str], name: str) -> str:
     raise BagError(msg)
 
 
+@contextmanager
+def _read_errors(path: str | Path) -> Iterator[None]:
+    """Foreign errors while reading ``path`` become :class:`BagError` naming the bag."""
+    try:
+        yield
+    except BagError:
+        raise
+    except Exception as err:
+        msg = f"cannot read bag {str(path)!r}: {err}"
+        raise BagError(msg) from err
+
+
+def _deserialize(reader: AnyReader, connection: Connection, raw: bytes) -> Any:
+    try:
+        return reader.deserialize(raw, connection.msgtype)
+    except Exception as err:
+        msg = f"cannot decode a {connection.msgtype} message on {connection.topic!r}: {err}"
+        raise BagError(msg) from err
+
+
 def iter_messages(path: str | Path, topic: str) -> Iterator[tuple[int, str, Any]]:
     """Yield ``(log_time_ns, msgtype, message)`` of ``topic`` in log-time order.
 
     ``message`` is the rosbags dataclass of ``msgtype`` (typed ``Any``: its class is built
     from the bag's message definitions at run time).
+
+    Raises
+    ------
+    BagError
+        Missing bag or topic, undecodable message, unreadable storage.
     """
-    for _, log_ns, msgtype, message in iter_topics(path, (topic,)):
-        yield log_ns, msgtype, message
+    reader = _open(path)
+    with _read_errors(path), reader:
+        name = find_topic([c.topic for c in reader.connections], topic)
+        conns = [c for c in reader.connections if c.topic == name]
+        for conn, log_ns, raw in reader.messages(connections=conns):
+            yield int(log_ns), conn.msgtype, _deserialize(reader, conn, raw)
 
 
 def iter_topics(
@@ -138,30 +169,20 @@ def iter_topics(
         Missing bag or required topic, undecodable message, unreadable storage.
     """
     reader = _open(path)
-    try:
-        with reader:
-            names = [c.topic for c in reader.connections]
-            requested: dict[str, list[str]] = {}
-            for topic in topics:
-                try:
-                    requested.setdefault(find_topic(names, topic), []).append(topic)
-                except BagError:
-                    if topic not in optional:
-                        raise
-            conns = [c for c in reader.connections if c.topic in requested]
-            for conn, log_ns, raw in reader.messages(connections=conns):
-                try:
-                    message: Any = reader.deserialize(raw, conn.msgtype)
-                except Exception as err:
-                    msg = f"cannot decode a {conn.msgtype} message on {conn.topic!r}: {err}"
-                    raise BagError(msg) from err
-                for topic in requested[conn.topic]:
-                    yield topic, int(log_ns), conn.msgtype, message
-    except BagError:
-        raise
-    except Exception as err:
-        msg = f"cannot read bag {str(path)!r}: {err}"
-        raise BagError(msg) from err
+    with _read_errors(path), reader:
+        names = [c.topic for c in reader.connections]
+        requested: dict[str, list[str]] = {}
+        for topic in topics:
+            try:
+                requested.setdefault(find_topic(names, topic), []).append(topic)
+            except BagError:
+                if topic not in optional:
+                    raise
+        conns = [c for c in reader.connections if c.topic in requested]
+        for conn, log_ns, raw in reader.messages(connections=conns):
+            message = _deserialize(reader, conn, raw)
+            for topic in requested[conn.topic]:
+                yield topic, int(log_ns), conn.msgtype, message
 
 
 def bag_info(path: str | Path) -> BagInfo:
