@@ -11,14 +11,19 @@ does worse than a fixed, well-chosen current.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.optimize
 from numpy.typing import NDArray
 
+from mreseat_control.limits import COIL_MAX_CURRENT_A
 from mreseat_control.passive import PassiveController
 from mreseat_core.errors import ParameterError
+
+if TYPE_CHECKING:
+    from mreseat_plant.excitation.profiles import FloorExcitation
+    from mreseat_plant.simulation.config import SimulationConfig
 
 __all__ = ["BestConstantController", "BestConstantResult", "find_best_constant_current"]
 
@@ -38,9 +43,10 @@ class BestConstantResult:
     grid_value: NDArray[np.float64]
 
 
-def find_best_constant_current(excitation: Any, config: Any = None, *,
+def find_best_constant_current(excitation: FloorExcitation,
+                               config: SimulationConfig | None = None, *,
                                metric: str = "head_aw_m_s2", n_grid: int = 21,
-                               max_current_a: float = 2.0, refine: bool = True
+                               max_current_a: float = COIL_MAX_CURRENT_A, refine: bool = True
                                ) -> BestConstantResult:
     """Sweep constant currents on ``excitation`` and return the best one.
 
@@ -99,9 +105,11 @@ class BestConstantController(PassiveController):
         Skip the sweep and use this current [A] (e.g. one found before).
     """
 
-    def __init__(self, excitation: Any = "bell412-noise", *, duration_s: float = 10.0,
-                 seed: int = 0, config: Any = None, metric: str = "head_aw_m_s2",
-                 current_a: float | None = None, max_current_a: float = 2.0) -> None:
+    def __init__(self, excitation: FloorExcitation | str = "bell412-noise", *,
+                 duration_s: float = 10.0, seed: int = 0,
+                 config: SimulationConfig | None = None, metric: str = "head_aw_m_s2",
+                 current_a: float | None = None,
+                 max_current_a: float = COIL_MAX_CURRENT_A) -> None:
         if current_a is None:
             if isinstance(excitation, str):
                 from mreseat_plant.excitation.profiles import make_excitation

@@ -21,15 +21,20 @@ reported as such, never clipped to it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.optimize
 import scipy.signal
 from numpy.typing import NDArray
 
+from mreseat_control.limits import COIL_MAX_CURRENT_A
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Measurement
+
+if TYPE_CHECKING:
+    from mreseat_plant.excitation.profiles import FloorExcitation
+    from mreseat_plant.simulation.config import SimulationConfig
 
 __all__ = ["OfflineBound", "OfflineBoundController", "TrajectoryController",
            "offline_bound", "segment_controls"]
@@ -91,12 +96,15 @@ class OfflineBound:
 def _aw_batch(head: NDArray[np.float64], fs_hz: float) -> NDArray[np.float64]:
     from mreseat_iso2631 import digital_sos
 
-    aw = scipy.signal.sosfilt(digital_sos("Wk", fs_hz), head, axis=-1)
-    return np.sqrt(np.mean(aw * aw, axis=-1))
+    aw = np.asarray(scipy.signal.sosfilt(digital_sos("Wk", fs_hz), head, axis=-1),
+                    dtype=np.float64)
+    rms: NDArray[np.float64] = np.sqrt(np.mean(aw * aw, axis=-1))
+    return rms
 
 
-def offline_bound(excitation: Any, config: Any = None, *, n_segments: int = 50,
-                  max_current_a: float = 2.0, fd_step_a: float = 0.02, max_iter: int = 30,
+def offline_bound(excitation: FloorExcitation, config: SimulationConfig | None = None, *,
+                  n_segments: int = 50, max_current_a: float = COIL_MAX_CURRENT_A,
+                  fd_step_a: float = 0.02, max_iter: int = 30,
                   start_current_a: float | None = None) -> OfflineBound:
     """Optimise a piecewise-constant current trajectory for ``excitation`` (see module doc).
 
@@ -167,8 +175,9 @@ def offline_bound(excitation: Any, config: Any = None, *, n_segments: int = 50,
 class OfflineBoundController(TrajectoryController):
     """Replays the :func:`offline_bound` trajectory of an excitation (registry ``"bound"``)."""
 
-    def __init__(self, excitation: Any = "bell412-noise", *, duration_s: float = 10.0,
-                 seed: int = 0, config: Any = None, n_segments: int = 50,
+    def __init__(self, excitation: FloorExcitation | str = "bell412-noise", *,
+                 duration_s: float = 10.0, seed: int = 0,
+                 config: SimulationConfig | None = None, n_segments: int = 50,
                  max_iter: int = 30) -> None:
         if isinstance(excitation, str):
             from mreseat_plant.excitation.profiles import make_excitation

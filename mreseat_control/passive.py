@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from mreseat_control.limits import COIL_MAX_CURRENT_A
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Measurement
 
@@ -18,7 +19,7 @@ class PassiveController:
     current_a : float
         Constant coil current [A], 0 <= value <= ``max_current_a``.
     max_current_a : float
-        Coil limit [A] (thesis: 2 A).
+        Coil limit [A] (default ``COIL_MAX_CURRENT_A``, the thesis's 2 A).
 
     Notes
     -----
@@ -26,7 +27,8 @@ class PassiveController:
     vectorised constant-current path.
     """
 
-    def __init__(self, current_a: float = 0.0, *, max_current_a: float = 2.0) -> None:
+    def __init__(self, current_a: float = 0.0, *,
+                 max_current_a: float = COIL_MAX_CURRENT_A) -> None:
         current = float(current_a)
         if not math.isfinite(current) or not 0.0 <= current <= max_current_a:
             msg = (f"current_a={current_a!r} is out of range; expected 0 <= value <= "

@@ -9,7 +9,7 @@ import time. A factory takes keyword options and returns a
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from collections.abc import Callable
 
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Controller
@@ -33,13 +33,17 @@ def controller_names() -> tuple[str, ...]:
     return tuple(CONTROLLERS)
 
 
-def _factory(name: str) -> Any:
+def _factory(name: str) -> Callable[..., object]:
     target = CONTROLLERS.get(name)
     if target is None:
         msg = f"controller={name!r} is unknown; expected one of {controller_names()}"
         raise ParameterError(msg)
     module_name, _, attr = target.partition(":")
-    return getattr(importlib.import_module(module_name), attr)
+    factory: object = getattr(importlib.import_module(module_name), attr)
+    if not callable(factory):
+        msg = f"registry entry {target!r} is not callable"
+        raise ParameterError(msg)
+    return factory
 
 
 def controller_options(name: str) -> tuple[str, ...]:
@@ -55,7 +59,7 @@ def controller_options(name: str) -> tuple[str, ...]:
                  if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY))
 
 
-def make_controller(name: str, **options: Any) -> Controller:
+def make_controller(name: str, **options: object) -> Controller:
     """A new controller ``name`` built with keyword ``options``.
 
     Raises

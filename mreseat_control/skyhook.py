@@ -23,6 +23,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from mreseat_control.limits import COIL_MAX_CURRENT_A
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import BatchMeasurement, Measurement
 
@@ -40,12 +41,13 @@ class SkyhookController:
     Parameters
     ----------
     on_current_a : float
-        Current when the condition holds [A] (default 2 A).
+        Current when the condition holds [A] (default ``COIL_MAX_CURRENT_A``, 2 A).
     off_current_a : float
         Current otherwise [A] (default 0 A); 0 <= off <= on.
     """
 
-    def __init__(self, on_current_a: float = 2.0, off_current_a: float = 0.0) -> None:
+    def __init__(self, on_current_a: float = COIL_MAX_CURRENT_A,
+                 off_current_a: float = 0.0) -> None:
         on, off = float(on_current_a), float(off_current_a)
         if not (math.isfinite(on) and math.isfinite(off) and 0.0 <= off <= on):
             msg = (f"on_current_a={on_current_a!r}, off_current_a={off_current_a!r} are out of "
