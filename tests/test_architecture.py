@@ -233,3 +233,13 @@ def test_a_controller_does_not_load_the_simulation_stack() -> None:
     stack = sorted(m for m in loaded if m.startswith("mreseat_plant.simulation"))
     assert not stack, f"importing mreseat_control.skyhook loads {stack}"
     assert "scipy" not in loaded
+
+
+MAX_MODULE_LINES = 600
+"""One concept per file: a module that grows past this has more than one (issue 10)."""
+
+
+def test_no_module_is_longer_than_one_concept() -> None:
+    long = sorted(f"{m}: {n} lines" for m, path in MODULES.items()
+                  if (n := len(path.read_text().splitlines())) > MAX_MODULE_LINES)
+    assert not long, f"modules over {MAX_MODULE_LINES} lines:\n" + "\n".join(long)
