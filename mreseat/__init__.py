@@ -2,7 +2,9 @@
 
 Sub-packages
 ------------
-nodes       thin ROS 2 shells: plant, coil driver, excitation, controller, recorder, runtime
+nodes       thin ROS 2 shells: plant, coil driver, excitation, controller, recorder
+runtime     what every node process shares: parameters, scheduling, GraphNode, spin
+recording   the recorder's ROS-free parts: direct MCAP appending, stamp offsets
 launcher    ``mreseat launch``: YAML launch files without ros2cli
 cli         the ``mreseat`` command line (one module per subcommand)
 bags        reading bags and floor records without ROS
