@@ -96,8 +96,8 @@ def main(argv: list[str] | None = None) -> int:
         a = 1e6 * np.asarray(values)
         print(f"  {label:<36} n={a.size:7d}  p50 {np.percentile(a, 50):7.1f}  "
               f"p99 {np.percentile(a, 99):7.1f}  max {a.max():8.1f}")
-    lat = 1e3 * np.asarray(plant.command_latencies_s)
-    late = 1e3 * np.asarray(plant.lateness_s)
+    lat = 1e3 * np.asarray(plant.loop.commands.latencies_s)
+    late = 1e3 * np.asarray(plant.loop.pacer.lateness_s)
     print(f"sensor-to-command: n={lat.size}  p50 {np.percentile(lat, 50):.3f}  "
           f"p99 {np.percentile(lat, 99):.3f}  max {lat.max():.2f} ms; step lateness p99 "
           f"{np.percentile(late, 99):.3f} ms")

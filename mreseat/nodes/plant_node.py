@@ -1,15 +1,17 @@
 """Plant node: the 6-DOF human/seat/MRE simulation as the sensors of a rig.
 
-A thin shell around :class:`mreseat_plant.simulation.stepper.PlantStepper`. It buffers the
-floor samples streamed on ``floor/trajectory`` (keyed by sample index), steps the plant with
-the *measured* coil current from ``coil/current`` and publishes ``suspension/state`` (what
-the controller sees), the accelerometer topics and, in lock-step mode, ``/clock``.
+A thin shell around :class:`mreseat.plant_loop.loop.PlantLoop` (the run's decisions, no
+ROS) and :class:`mreseat_plant.simulation.stepper.PlantStepper` (the physics). It feeds the
+loop the floor samples streamed on ``floor/trajectory``, the *measured* coil current from
+``coil/current`` and (real time) the delivery of ``coil/current_cmd``, and publishes what
+the loop steps: ``suspension/state`` (what the controller sees), the accelerometer topics
+and, in lock-step mode, ``/clock``.
 
 The coil model is not in this node: the stepper runs with the ideal coil (the received
 current is clamped to the isolator's 0..2 A range and applied), the coil dynamics live in the
 coil driver node or in the real driver that replaces it.
 
-Time modes (``time_mode``):
+Time modes (``time_mode``; the rules are :mod:`mreseat.plant_loop.loop`'s):
 
 ``lockstep`` (default)
     Simulated time. Step 0 is published once everything is connected; step ``k`` is taken
@@ -28,17 +30,13 @@ Time modes (``time_mode``):
     and published in ``/diagnostics`` (p50/p99/max): *sensor-to-command*, from publishing a
     state to the delivery of the controller's ``coil/current_cmd`` (the plant also reads that
     topic, as the coil driver does, with ``monitor_command``), and the *round trip* to the
-    measured ``coil/current``. Each message is paired with the oldest unanswered state (the
-    controller answers every state once, in order, on reliable topics), so a reply later
-    than the next tick is still measured, not dropped from the statistics. A state left
-    unanswered for ``pairing_horizon_s`` (one the controller never got, e.g. after a stall
-    longer than the topic's KEEP_LAST history) is dropped from the pairing and counted
-    (``expired_*``), so one lost state cannot shift the pairing for the rest of the run.
+    measured ``coil/current``, each reply paired with the oldest unanswered state within
+    ``pairing_horizon_s`` (:class:`~mreseat.plant_loop.reply_pairing.ReplyPairing`).
     The ticks come from a pacing thread sleeping to absolute deadlines
     (``realtime_pacing: thread``), an executor timer (``timer``) or, with ``busy``, from the
     executor's own loop polled without sleeping
-    (:func:`~mreseat.nodes.runtime.spin_nodes`): no thread hand-off and no wake-up on
-    the loop's path, the lowest latency here, for one CPU kept busy.
+    (:func:`~mreseat.runtime.spin.spin_nodes`): no thread hand-off and no wake-up on the
+    loop's path, for one CPU kept busy.
 
 The run ends after ``duration_s`` (or the end of the floor record) and the reply to the last
 state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the launch).
@@ -46,30 +44,28 @@ state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the la
 
 from __future__ import annotations
 
-import itertools
 import json
-import math
 import sys
 import threading
 import time
-from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
 from geometry_msgs.msg import AccelStamped
 from rclpy.clock import Clock as RosClock
-from rclpy.clock import ClockType
+from rclpy.clock_type import ClockType
+from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
+from mreseat.plant_loop.loop import PlantLoop
 from mreseat.runtime.graph_node import GraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
-from mreseat_core.errors import MreseatError, ParameterError
+from mreseat_core.errors import ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.conversions import (
     SuspensionState,
@@ -90,6 +86,9 @@ from mreseat_msgs_py.topics import (
     SUSPENSION_STATE,
 )
 from mreseat_msgs_py.wire import current_from_cdr, floor_message_from_cdr, state_values_to_cdr
+
+if TYPE_CHECKING:
+    from mreseat_plant.simulation.stepper import PlantStepper, StepOutputs
 
 __all__ = ["PlantNode", "PlantNodeParameters", "build_stepper", "create_node", "main",
            "state_cdr_from_outputs", "state_from_outputs"]
@@ -119,7 +118,7 @@ class PlantNodeParameters:
     prewarm_levels: bool = param(
         False,
         "Discretise every current level before starting (real time: no expm in the loop; "
-        "fixed MRE frequency only; about 11 s at 1 mA resolution)",
+        "fixed MRE frequency only)",
     )
     initial_state: str = param("floor", "Initial state: floor (rigid start) or rest (zeros)")
     initial_current_a: float = param(0.0, "Coil current at t = 0 [A]", low=0.0, high=2.0)
@@ -146,9 +145,9 @@ class PlantNodeParameters:
     realtime_pacing: str = param(
         "thread",
         "Real time: thread (a pacing thread sleeping to absolute deadlines), timer "
-        "(an executor timer; jitters by ~1 ms here) or busy (the executor is polled without "
-        "sleeping and the plant ticks between events: lowest latency, one CPU kept busy; "
-        "not with thread_priority)",
+        "(an executor timer) or busy (the executor is polled without sleeping and the plant "
+        "ticks between events: no thread hand-off, one CPU kept busy; not with "
+        "thread_priority)",
     )
     pairing_horizon_s: float = param(
         0.1,
@@ -184,7 +183,7 @@ class PlantNodeParameters:
         return 1.0 / self.rate_hz
 
 
-def build_stepper(params: PlantNodeParameters) -> Any:
+def build_stepper(params: PlantNodeParameters) -> PlantStepper:
     """The library stepper (ideal coil: the coil model is the coil driver node's)."""
     from mreseat_plant.simulation.config import SimulationConfig
     from mreseat_plant.simulation.stepper import PlantStepper
@@ -206,7 +205,7 @@ def build_stepper(params: PlantNodeParameters) -> Any:
     return stepper
 
 
-def state_from_outputs(outputs: Any, stamp_ns: int) -> SuspensionState:
+def state_from_outputs(outputs: StepOutputs, stamp_ns: int) -> SuspensionState:
     """The ``suspension/state`` content of one :class:`StepOutputs` (no arithmetic).
 
     Head and seat accelerations are the stepper's measured rows (the values its
@@ -231,12 +230,12 @@ def state_from_outputs(outputs: Any, stamp_ns: int) -> SuspensionState:
     )
 
 
-def state_cdr_from_outputs(outputs: Any, stamp_ns: int,
+def state_cdr_from_outputs(outputs: StepOutputs, stamp_ns: int,
                            joints: tuple[int, int, int]) -> bytes:
-    """``state_to_cdr(state_from_outputs(outputs, stamp_ns))`` without the SuspensionState.
+    """``state_to_cdr(state_from_outputs(outputs, stamp_ns))`` without the SuspensionState
+    (the per-step path).
 
-    ``joints``: the seat, connector and head indices in ``outputs.dof_names``. The plant
-    node's per-step path (~2 us instead of ~6 us).
+    ``joints``: the seat, connector and head indices in ``outputs.dof_names``.
     """
     x, v = outputs.displacement_m, outputs.velocity_m_per_s
     s, c, h = joints
@@ -255,182 +254,88 @@ class PlantNode(GraphNode):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("plant", **kwargs)
-        from mreseat_plant.excitation.profiles import FloorSample
-
-        self._sample_cls = FloorSample
-        self.params = declare_parameters(self, PlantNodeParameters)
-        self.stepper = build_stepper(self.params)
-        self.stepper.reset()
-        names = self.stepper.plant.dof_names
-        self._joints = (names.index("seat"), names.index("connector"), names.index("head"))
-        p = self.params
-        self.rate_hz = p.rate_hz
-        self._realtime = p.time_mode == "realtime"
-        self._monitor_command = self._realtime and p.monitor_command
-        self._busy = self._realtime and p.realtime_pacing == "busy"
-        self._next_tick_s = math.inf
-        self._idle_margin_s = 0.4 * p.dt_s
+        self.params = p = declare_parameters(self, PlantNodeParameters)
+        realtime = p.time_mode == "realtime"
+        self._busy = realtime and p.realtime_pacing == "busy"
         if self._busy and self.scheduling.thread_priority > 0:
             msg = (f"realtime_pacing='busy' with thread_priority={self.scheduling.thread_priority}"
                    ": a SCHED_FIFO thread that never sleeps starves the process's DDS threads"
                    "; expected thread_priority=0 with busy pacing (or pacing 'thread')")
             raise ParameterError(msg)
-        self.max_steps = round(p.duration_s * p.rate_hz) if p.duration_s > 0.0 else None
-        # floor samples by step index: (x0 [m], x0' [m/s], x0'' [m/s^2]); the FloorSample is
-        # built when the step is taken, so a 50-sample chunk costs ~0.1 ms, not ~0.4 ms
-        self.buffer: dict[int, tuple[float, float, float]] = {}
-        self.end_index: int | None = None
-        self.k_next = 0
-        self.current_a = p.initial_current_a
-        self.awaiting = False
-        self.unmatched_replies = 0
-        self.started = False
-        self.failed = ""
-        self.steps = 0
-        self.late_commands = 0
-        self.held_currents = 0
-        self.deadline_misses = 0
-        self.floor_underruns = 0
-        self.overflow_samples = 0
-        self.replies = 0
-        self._fresh_current = False
-        self._sent_s = 0.0
-        self._last_floor_s = time.monotonic()
-        self._created_s = time.monotonic()
-        self._connected_s: float | None = None
-        self._t0_s = 0.0
-        self.latencies_s: deque[float] = deque(maxlen=200_000)
-        self.command_latencies_s: deque[float] = deque(maxlen=200_000)
-        self.unmatched_commands = 0
-        # states unanswered for longer than pairing_horizon_s (e.g. lost to the controller
-        # when a stall outlasted the topic's history): dropped from the FIFO pairing, which
-        # would otherwise pair every later message with a state that many steps older
-        self.expired_commands = 0
-        self.expired_replies = 0
-        self._horizon_s = p.pairing_horizon_s
-        # real time: publish times of states still awaiting their command / measured current
-        self._awaiting_command_s: deque[float] = deque(maxlen=10_000)
-        self._awaiting_reply_s: deque[float] = deque(maxlen=10_000)
-        self.lateness_s: deque[float] = deque(maxlen=200_000)
-        self._last_floor_sample: Any = None
+        self.stepper = build_stepper(p)
+        self.stepper.reset()
+        names = self.stepper.plant.dof_names
+        self._joints = (names.index("seat"), names.index("connector"), names.index("head"))
+        self.loop = PlantLoop(self.stepper, p, publish=self._publish_step,
+                              on_finish=self._on_finish, warn=self._warn_late)
+        self._pacer = self.loop.pacer
+        self._clock_period_steps = p.clock_period_steps
 
         self._state_pub = self.create_publisher(
             JointTrajectory, SUSPENSION_STATE.name, qos_profile(SUSPENSION_STATE)
         )
-        self._accel_pubs = (
-            [
-                self.create_publisher(AccelStamped, spec.name, qos_profile(spec))
-                for spec in (FLOOR_ACCEL, SEAT_ACCEL, HEAD_ACCEL)
-            ]
-            if p.publish_sensor_topics
-            else []
-        )
+        self._accel_pubs = [
+            self.create_publisher(AccelStamped, spec.name, qos_profile(spec))
+            for spec in (FLOOR_ACCEL, SEAT_ACCEL, HEAD_ACCEL)
+        ] if p.publish_sensor_topics else []
         # One message object per publisher, refilled every step (publish serializes at once).
         self._accel_msgs = tuple(accel_to_msg(0, frame, 0.0) for frame in ("floor", "seat", "head"))
         self._clock_msg = clock_to_msg(0)
-        self._clock_pub = (
-            self.create_publisher(Clock, CLOCK.name, qos_profile(CLOCK))
-            if p.publish_clock and p.time_mode == "lockstep"
-            else None
-        )
+        self._clock_pub = (self.create_publisher(Clock, CLOCK.name, qos_profile(CLOCK))
+                           if p.publish_clock and not realtime else None)
+        # the per-step inputs arrive serialized (raw) and are parsed by mreseat_msgs_py.wire
         self._floor_sub = self.create_subscription(
             JointTrajectory, FLOOR_TRAJECTORY.name, self._on_floor, qos_profile(FLOOR_TRAJECTORY),
-            raw=True,  # parsed by mreseat_msgs_py.wire (rclpy: ~0.7 ms per 50-point chunk)
-        )
+            raw=True)
         self._current_sub = self.create_subscription(
-            Float64, COIL_CURRENT.name, self._on_current, qos_profile(COIL_CURRENT),
-            raw=True,  # parsed by mreseat_msgs_py.wire
-        )
-        if self._monitor_command:
-            self._command_sub = self.create_subscription(
-                Float64, COIL_CURRENT_CMD.name, self._on_command, qos_profile(COIL_CURRENT_CMD),
-                raw=True,
-            )
+            Float64, COIL_CURRENT.name, self._on_current, qos_profile(COIL_CURRENT), raw=True)
+        if self.loop.monitor_command:
+            self.create_subscription(Float64, COIL_CURRENT_CMD.name, self._on_command,
+                                     qos_profile(COIL_CURRENT_CMD), raw=True)
         self._wall = RosClock(clock_type=ClockType.STEADY_TIME)
-        self._watchdog = self.create_timer(0.005, self._on_watchdog, clock=self._wall)
-        self._tick_timer: Any = None
-        self._pacer: threading.Thread | None = None
-        self._stop_pacer = threading.Event()
-        # Callbacks and the pacing thread share the floor buffer and the held current.
+        self._watchdog = self.create_timer(0.005, self._on_watchdog, clock=self._wall)  # [s]
+        self._tick_timer: Timer | None = None
+        self._pacing_thread: threading.Thread | None = None
+        self._stop_pacing = threading.Event()
+        # Callbacks and the pacing thread share the loop's state.
         self._lock = threading.RLock()
         self.start_diagnostics(p.diagnostics_period_s)
 
     # ------------------------------------------------------------------ inputs
-    def _index(self, stamp_ns: int) -> int:
-        return round(stamp_ns * self.rate_hz * 1e-9)
-
     def _on_floor(self, data: bytes) -> None:
         # streamed ahead: in a busy-loop process parsed in the loop's idle window
         self.defer(lambda: self._on_floor_now(data))
 
     def _on_floor_now(self, data: bytes) -> None:
         with self._lock:
-            self._on_floor_locked(data)
-
-    def _on_floor_locked(self, data: bytes) -> None:
-        self._last_floor_s = time.monotonic()
-        try:
-            stamp_ns, chunk = floor_message_from_cdr(data)
-        except ParameterError as err:
-            self.bad_message(FLOOR_TRAJECTORY.name, err)
-            return
-        if len(chunk) == 0:  # end-of-record marker, stamped with the last sample's time
-            self.end_index = self._index(stamp_ns) + 1
-            self._try_step()
-            return
-        limit = self.k_next + round(self.params.floor_buffer_s * self.rate_hz)
-        indices = np.rint(chunk.stamp_ns * self.rate_hz * 1e-9).astype(np.int64).tolist()
-        for k, x, v, a in zip(indices, chunk.displacement_m.tolist(),
-                              chunk.velocity_m_per_s.tolist(), chunk.accel_m_per_s2.tolist(),
-                              strict=True):
-            if k < self.k_next or k in self.buffer:
-                continue
-            if k > limit:
-                self.overflow_samples += 1
-                continue
-            self.buffer[k] = (x, v, a)
-        self._try_step()
+            loop = self.loop
+            loop.floor.arrived()
+            try:
+                stamp_ns, chunk = floor_message_from_cdr(data)
+            except ParameterError as err:
+                self.bad_message(FLOOR_TRAJECTORY.name, err)
+                return
+            if len(chunk) == 0:  # end-of-record marker, stamped with the last sample's time
+                loop.floor.mark_end(stamp_ns)
+            else:
+                loop.floor.add(chunk.stamp_ns, chunk.displacement_m, chunk.velocity_m_per_s,
+                               chunk.accel_m_per_s2, loop.k_next)
+            loop.step_if_ready()
 
     def _on_current(self, data: bytes) -> None:
         with self._lock:
-            self._on_current_locked(data)
-
-    def _on_current_locked(self, data: bytes) -> None:
-        try:
-            value = current_from_cdr(data)
-        except ParameterError as err:
-            self.bad_message(COIL_CURRENT.name, err)
-            return
-        now = time.monotonic()
-        self.current_a = value
-        self._fresh_current = True
-        if self._realtime:
-            self.expired_replies += _expire(self._awaiting_reply_s, now - self._horizon_s)
-            if self._awaiting_reply_s:
-                self.latencies_s.append(now - self._awaiting_reply_s.popleft())
-                self.replies += 1
-            else:
-                self.unmatched_replies += 1
-            return
-        if self.awaiting:
-            self.latencies_s.append(now - self._sent_s)
-            self.replies += 1
-            self.awaiting = False
-            self._try_step()  # lock-step (real time returned above)
-        else:
-            # A second reply to one state (a driver publishing at its own rate): it updates
-            # the held current only.
-            self.unmatched_replies += 1
+            try:
+                value = current_from_cdr(data)
+            except ParameterError as err:
+                self.bad_message(COIL_CURRENT.name, err)
+                return
+            self.loop.current(value)
 
     def _on_command(self, data: bytes) -> None:
         """Real time: a command was delivered; time it against the oldest unanswered state."""
-        now = time.monotonic()
+        now_s = time.monotonic()  # the delivery, not the end of a wait for the lock
         with self._lock:
-            self.expired_commands += _expire(self._awaiting_command_s, now - self._horizon_s)
-            if self._awaiting_command_s:
-                self.command_latencies_s.append(now - self._awaiting_command_s.popleft())
-            else:
-                self.unmatched_commands += 1
+            self.loop.commands.answer(now_s)
 
     # ------------------------------------------------------------------ stepping
     def _connected(self) -> bool:
@@ -448,184 +353,87 @@ class PlantNode(GraphNode):
             pubs = [*self._accel_pubs, *([self._clock_pub] if self._clock_pub else [])]
             if any(pub.get_subscription_count() < 1 for pub in pubs):
                 return False
-        return 0 in self.buffer
+        return 0 in self.loop.floor
 
     def _on_watchdog(self) -> None:
         with self._lock:
-            self._on_watchdog_locked()
-
-    def _on_watchdog_locked(self) -> None:
-        if self.done.done():
-            return
-        now = time.monotonic()
-        if not self.started:
-            if self._connected_s is None:
-                if self._connected():
-                    self._connected_s = now
-                elif now - self._created_s > self.params.startup_timeout_s:
-                    self._finish(f"graph not connected after {self.params.startup_timeout_s} s")
-                return
-            if now - self._connected_s >= self.params.startup_settle_s:
+            if self.loop.watchdog(self._connected):
                 self._start()
-            return
-        late = now - self._sent_s > self.params.command_timeout_s
-        if self.params.time_mode == "lockstep" and self.awaiting and late:
-            # Defined case: hold the last current, count it, go on.
-            self.late_commands += 1
-            self.awaiting = False
-            self.get_logger().warning(
-                f"no coil/current reply within {self.params.command_timeout_s} s at step "
-                f"{self.k_next}; holding {self.current_a} A ({self.late_commands} late)",
-                throttle_duration_sec=1.0,
-            )
-            self._try_step()
-        starving = now - self._last_floor_s > self.params.floor_timeout_s
-        if self.k_next not in self.buffer and starving:
-            self._finish(f"no floor sample {self.k_next} for {self.params.floor_timeout_s} s")
+
+    def _warn_late(self, message: str) -> None:
+        self.get_logger().warning(message, throttle_duration_sec=1.0)
 
     def _start(self) -> None:
-        self.started = True
-        self._t0_s = time.monotonic()
-        self.get_logger().info(f"graph connected; stepping ({self.params.time_mode})")
-        if self.params.time_mode == "lockstep":
-            self._try_step()
-        elif self.params.realtime_pacing == "busy":
-            self._next_tick_s = self._t0_s  # poll() ticks from the executor's busy loop
-        elif self.params.realtime_pacing == "timer":
-            self._tick_timer = self.create_timer(
-                self.params.dt_s, self._on_tick, clock=self._wall
-            )
+        p = self.params
+        self.loop.start()
+        self.get_logger().info(f"graph connected; stepping ({p.time_mode})")
+        if not self.loop.realtime:
+            self.loop.step_if_ready()
+        elif self._busy:
+            self._pacer.schedule(0)  # poll() ticks from the executor's busy loop
+        elif p.realtime_pacing == "timer":
+            self._tick_timer = self.create_timer(p.dt_s, self._on_tick, clock=self._wall)
             self._on_tick()
         else:
             # The GIL is handed over every 5 ms by default: far too coarse for a 1 ms loop.
             sys.setswitchinterval(1e-4)
-            self._pacer = threading.Thread(target=self._pace, name="plant_pacer", daemon=True)
-            self._pacer.start()
+            self._pacing_thread = threading.Thread(target=self._pace, name="plant_pacer",
+                                                   daemon=True)
+            self._pacing_thread.start()
+
+    def _on_tick(self) -> None:
+        self.loop.tick()
 
     def _pace(self) -> None:
         """Real-time pacing thread: sleep to each absolute deadline, then take due steps."""
-        dt = self.params.dt_s
+        loop, pacer = self.loop, self._pacer
         k = 0
-        while not self.done.done() and not self._stop_pacer.is_set():
-            wake = self._t0_s + k * dt
-            delay = wake - time.monotonic()
+        while not loop.finished and not self._stop_pacing.is_set():
+            delay = pacer.deadline_s(k) - time.monotonic()
             if delay > 0.0:
                 time.sleep(delay)
             with self._lock:
                 self._on_tick()
-            k = max(k + 1, self.k_next)
+            k = max(k + 1, loop.k_next)
 
     def wants_busy_loop(self) -> bool:
         return self._busy
 
     def idle(self) -> bool:
-        """Busy pacing: the latest state's loop has closed (its measured current arrived)
-        and the next tick is more than 0.4 periods away; always before the start."""
-        if not self._busy or not self.started or self.done.done():
-            return True
-        return (not self._awaiting_reply_s
-                and self._next_tick_s - time.monotonic() > self._idle_margin_s)
+        """Busy pacing: :meth:`PlantLoop.idle`; always True with other pacings."""
+        return not self._busy or self.loop.idle()
 
     def poll(self) -> None:
         """Busy pacing: once the next step's deadline has passed, take the due steps."""
-        if not self.started or self.done.done() or time.monotonic() < self._next_tick_s:
+        if time.monotonic() < self._pacer.next_tick_s:
+            return
+        loop = self.loop
+        if not loop.started or loop.finished:
             return
         with self._lock:
             self._on_tick()
-        self._next_tick_s = self._t0_s + self.k_next * self.params.dt_s
+        self._pacer.schedule(loop.k_next)
 
-    def _finished_stepping(self) -> bool:
-        if self.max_steps is not None and self.k_next >= self.max_steps:
-            return True
-        return self.end_index is not None and self.k_next >= self.end_index
-
-    def _try_step(self) -> None:
-        if not self.started or self.awaiting or self.done.done():
-            return
-        if self._finished_stepping():
-            self._finish("")
-            return
-        raw = self.buffer.pop(self.k_next, None)
-        if raw is None:
-            return  # wait for the floor stream
-        self._step(self._sample_cls(self.k_next / self.rate_hz, *raw))
-
-    def _step(self, sample: Any) -> None:
-        k = self.k_next
-        try:
-            outputs = self.stepper.step(sample, self.current_a)
-        except MreseatError as err:
-            self._finish(f"plant step {k} failed: {err}")
-            return
-        stamp_ns = round(k * 1e9 / self.rate_hz)
-        self._sent_s = time.monotonic()
-        self.awaiting = True
-        if self._realtime:
-            self._awaiting_reply_s.append(self._sent_s)
-            if self._monitor_command:
-                self._awaiting_command_s.append(self._sent_s)
-        if self._clock_pub is not None and k % self.params.clock_period_steps == 0:
+    def _publish_step(self, outputs: StepOutputs, k: int, stamp_ns: int) -> None:
+        if self._clock_pub is not None and k % self._clock_period_steps == 0:
             self._clock_pub.publish(fill_clock_msg(self._clock_msg, stamp_ns))
-        # serialized with struct (mreseat_msgs_py.wire): ~2 us instead of ~15 us
         self._state_pub.publish(state_cdr_from_outputs(outputs, stamp_ns, self._joints))
         if self._accel_pubs:
             (floor_pub, seat_pub, head_pub), (floor_msg, seat_msg, head_msg) = (
-                self._accel_pubs,
-                self._accel_msgs,
-            )
+                self._accel_pubs, self._accel_msgs)
             floor_pub.publish(fill_accel_msg(floor_msg, stamp_ns, outputs.floor.accel_m_per_s2))
             seat_pub.publish(fill_accel_msg(seat_msg, stamp_ns, outputs.seat_accel_m_per_s2))
             head_pub.publish(fill_accel_msg(head_msg, stamp_ns, outputs.head_accel_m_per_s2))
-        self._last_floor_sample = sample
-        self.k_next = k + 1
-        self.steps += 1
-
-    def _on_tick(self) -> None:
-        """Real-time: take every step due by the wall clock (catch up, count misses).
-
-        Step ``k`` is due at ``t0 + k dt``; taken more than one step late it is a deadline
-        miss (simulated time stays equal to wall time: late steps are caught up, not
-        dropped).
-        """
-        if self.done.done():
-            return
-        now = time.monotonic()
-        dt = self.params.dt_s
-        due = math.floor((now - self._t0_s) * self.rate_hz) + 1
-        while self.k_next < due and not self.done.done():
-            if self._finished_stepping():
-                self._finish("")
-                return
-            lateness = now - (self._t0_s + self.k_next * dt)
-            self.lateness_s.append(lateness)
-            if lateness > dt:
-                self.deadline_misses += 1
-            if not self._fresh_current and self.k_next > 0:
-                self.held_currents += 1
-            self._fresh_current = False
-            raw = self.buffer.pop(self.k_next, None)
-            if raw is None:
-                if self._last_floor_sample is None:
-                    return
-                self.floor_underruns += 1
-                last = self._last_floor_sample
-                raw = (last.displacement_m, last.velocity_m_per_s, last.accel_m_per_s2)
-            sample = self._sample_cls(self.k_next / self.rate_hz, *raw)
-            self.awaiting = False
-            self._step(sample)
 
     # ------------------------------------------------------------------ ending
-    def _finish(self, error: str) -> None:
-        if self.done.done():
-            return
+    def _on_finish(self, error: str) -> None:
         if self._tick_timer is not None:
             self._tick_timer.cancel()
-        self._stop_pacer.set()
-        self.failed = error
+        self._stop_pacing.set()
         if error:
             self.get_logger().error(error)
         else:
-            self.get_logger().info(f"run complete: {self.steps} steps")
+            self.get_logger().info(f"run complete: {self.loop.steps} steps")
         self.publish_diagnostics()
         if self.params.summary_path:
             path = Path(self.params.summary_path)
@@ -635,83 +443,16 @@ class PlantNode(GraphNode):
 
     def close(self) -> None:
         """Stop the pacing thread (on shutdown before the run ended)."""
-        self._stop_pacer.set()
-        if self._pacer is not None:
-            self._pacer.join(timeout=1.0)
+        self._stop_pacing.set()
+        if self._pacing_thread is not None:
+            self._pacing_thread.join(timeout=1.0)
 
-    def latency_stats(self, last: int | None = None) -> dict[str, float]:
-        """p50/p99/max [s] of the state -> current round trip (``latency_*``) and, in real
-        time, of sensor-to-command (``command_latency_*``); NaN before any sample.
-
-        ``last`` limits the statistics to the most recent samples (the periodic diagnostics
-        use the last 2000, so they cost ~0.1 ms instead of stalling the loop for a sort of
-        the whole run).
-        """
-        stats = _percentiles("latency", self.latencies_s, last)
-        if self._monitor_command:
-            stats.update(_percentiles("command_latency", self.command_latencies_s, last))
-        if self.lateness_s and last is None:
-            late = np.asarray(self.lateness_s)
-            stats["step_lateness_p99_s"] = float(np.percentile(late, 99))
-            stats["step_lateness_max_s"] = float(late.max())
-        return stats
-
-    def summary(self, last: int | None = None) -> dict[str, Any]:
+    def summary(self, last: int | None = None) -> dict[str, float | int | str]:
         """Counters of the run (also the ``/diagnostics`` values, over the ``last`` samples)."""
-        wall_s = time.monotonic() - self._t0_s if self.started else 0.0
-        return {
-            "time_mode": self.params.time_mode,
-            "steps": self.steps,
-            "simulated_s": self.steps / self.rate_hz,
-            "wall_s": wall_s,
-            "replies": self.replies,
-            "unmatched_replies": self.unmatched_replies,
-            "unmatched_commands": self.unmatched_commands,
-            # real time: states whose measured current / command had not arrived yet
-            "awaiting_replies": len(self._awaiting_reply_s),
-            "awaiting_commands": len(self._awaiting_command_s),
-            "expired_replies": self.expired_replies,
-            "expired_commands": self.expired_commands,
-            "late_commands": self.late_commands,
-            "held_currents": self.held_currents,
-            "deadline_misses": self.deadline_misses,
-            "deadline_misses_per_10000": (
-                1e4 * self.deadline_misses / self.steps if self.steps else 0.0
-            ),
-            "floor_underruns": self.floor_underruns,
-            "overflow_samples": self.overflow_samples,
-            "bad_messages": self.bad_messages,
-            "error": self.failed,
-            **self.latency_stats(last),
-        }
+        return self.loop.summary(bad_messages=self.bad_messages, last=last)
 
     def diagnostic_values(self) -> dict[str, float | int | str]:
-        return {
-            k: v for k, v in self.summary(last=2000).items() if isinstance(v, float | int | str)
-        }
-
-
-def _expire(awaiting: deque[float], before_s: float) -> int:
-    """Drop the publish times older than ``before_s`` from the front; return how many."""
-    dropped = 0
-    while awaiting and awaiting[0] < before_s:
-        awaiting.popleft()
-        dropped += 1
-    return dropped
-
-
-def _percentiles(name: str, values: deque[float], last: int | None) -> dict[str, float]:
-    """``{name}_p50_s``, ``_p99_s``, ``_max_s`` of ``values`` (its ``last`` newest only)."""
-    if not values:
-        return {f"{name}_p50_s": math.nan, f"{name}_p99_s": math.nan, f"{name}_max_s": math.nan}
-    if last is None:
-        data = np.asarray(values)
-    else:  # the newest `last`, from the right end (indexing a deque's middle is O(n))
-        count = min(last, len(values))
-        data = np.fromiter(itertools.islice(reversed(values), count), float, count=count)
-    p50, p99 = np.percentile(data, (50, 99))
-    return {f"{name}_p50_s": float(p50), f"{name}_p99_s": float(p99),
-            f"{name}_max_s": float(data.max())}
+        return self.summary(last=2000)
 
 
 def create_node(**kwargs: Any) -> PlantNode:
@@ -729,7 +470,7 @@ def main(args: Sequence[str] | None = None) -> int:
         return node
 
     code = run_node(factory, args)
-    if code == 0 and holder and holder[0].failed:
+    if code == 0 and holder and holder[0].loop.error:
         return 1
     return code
 
