@@ -16,7 +16,7 @@ Time modes (``time_mode``; the rules are :mod:`mreseat.plant_loop.loop`'s):
 ``lockstep`` (default)
     Simulated time. Step 0 is published once everything is connected; step ``k`` is taken
     when the reply (one ``coil/current`` message) to step ``k-1``'s state arrived, exactly the
-    loop of the offline :func:`mreseat_plant.simulation.core.simulate`, so a run is
+    loop of the offline :func:`mreseat_plant.simulation.run.simulate`, so a run is
     deterministic and equal to it. No reply within ``command_timeout_s`` (wall) is a
     defined case: the last current is held, the step taken and ``late_commands`` counted.
     ``coil/current`` carries no sequence number (a plain ``std_msgs/Float64``, what a real
