@@ -7,7 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from mreseat_control.dominant_frequency import DominantFrequencyEstimator, EstimatorParameters
+from mreseat_control.dominant_frequency import (
+    DominantFrequencyEstimator,
+    EstimatorParameters,
+    SpectralTables,
+)
 from mreseat_control.scheduled import ScheduledController
 from mreseat_control.stiffness_switching import StiffnessSwitchingController
 from mreseat_core.errors import ParameterError
@@ -56,6 +60,41 @@ def test_estimator_is_causal_and_weighting_changes_dominance() -> None:
     est2 = DominantFrequencyEstimator(EstimatorParameters(weighting="Wk"))
     values2 = [est2.update(v, dt) for v in y]
     assert values2[:2000] == values[:2000]
+
+
+def test_prewarm_fills_the_shared_tables_and_changes_no_result() -> None:
+    """prewarm() builds a throw-away estimator on the same tables: afterwards every history
+    length the window fill analyses is ready, and the estimates and state are those of an
+    estimator that was never prewarmed."""
+    dt = 1e-3
+    rng = np.random.default_rng(4)
+    x = (np.sin(2 * np.pi * 6.0 * np.arange(2500) * dt) + 0.1 * rng.normal(size=2500)).tolist()
+    tables = SpectralTables(EstimatorParameters())
+    warm = DominantFrequencyEstimator(tables=tables)
+    warm.prewarm(dt)
+    lengths = set(tables._tables)
+    assert {(n, dt) for n in range(250, 1001, 50)} <= lengths  # 0.25 s .. 1 s, every 50 ms
+    assert warm.freq_hz is None
+    cold = DominantFrequencyEstimator()
+    assert [warm.update(v, dt) for v in x] == [cold.update(v, dt) for v in x]
+    assert set(tables._tables) == lengths  # nothing new was needed in the loop
+    with pytest.raises(ParameterError, match="tables were made for"):
+        DominantFrequencyEstimator(EstimatorParameters(weighting=None), tables=tables)
+
+
+def test_estimator_after_a_step_change_equals_a_fresh_one() -> None:
+    """The spectral tables depend on the step: after a run at 1 ms, a run at 2 ms gives what a
+    new estimator gives at 2 ms (history lengths 250..500 occur at both steps)."""
+    t = np.arange(3000)
+    used = DominantFrequencyEstimator(EstimatorParameters(weighting=None))
+    for v in np.sin(2 * np.pi * 5.0 * t * 1e-3).tolist():
+        used.update(v, 1e-3)
+    used.reset()
+    fresh = DominantFrequencyEstimator(EstimatorParameters(weighting=None))
+    x = np.sin(2 * np.pi * 7.0 * t * 2e-3).tolist()
+    got = [used.update(v, 2e-3) for v in x]
+    assert got == [fresh.update(v, 2e-3) for v in x]
+    assert got[400] == pytest.approx(7.0, abs=0.3)
 
 
 def test_scheduled_follows_frequency_change() -> None:

@@ -10,6 +10,7 @@ import pytest
 
 from mreseat_control.dominant_frequency import EstimatorParameters
 from mreseat_control.fnn.parameters import FnnParameters
+from mreseat_control.limits import COIL_MAX_CURRENT_A
 from mreseat_control.psofnn.controller import PsoFnnController
 from mreseat_control.psofnn.parameters import (
     PSOFNN_SCHEMA_VERSION,
@@ -111,8 +112,8 @@ def test_packaged_parameters_are_reproduced_by_training() -> None:
 
 
 def _reference_step(ctrl: PsoFnnController, m: Measurement, dt_s: float) -> float:
-    """PsoFnnController.step as first written: ``raw_output``, estimator, ``learn``
-    (the reference path the unrolled kernels must reproduce bit for bit)."""
+    """PsoFnnController.step as first written: the layer-by-layer reference ``raw_output``,
+    estimator, ``learn`` (what the fast kernel must reproduce bit for bit)."""
     o5 = ctrl.fnn.raw_output(m.head_accel_m_per_s2, m.relative_velocity_m_per_s)
     if ctrl.learning:
         f = ctrl.estimator.update(m.floor_accel_m_per_s2, dt_s)
@@ -165,6 +166,7 @@ def test_step_equals_reference_raw_output_and_learn(learning: bool) -> None:
         assert got == want, f"run {run}"
         assert fast.fnn.weights == ref.fnn.weights
         assert all(type(w) is float for w in fast.fnn.weights)
+        assert all(0.0 <= c <= COIL_MAX_CURRENT_A for c in got)
         assert fast.desired_current_a == ref.desired_current_a
     moved = fast.fnn.weights != list(params.fnn.output_weights)
     assert moved is learning  # learning really ran (or really did not)

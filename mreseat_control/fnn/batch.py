@@ -49,25 +49,27 @@ def normalised_command(u_a: NDArray[np.float64], u_b: NDArray[np.float64],
     db = u_b[..., None] - _UNIT_CENTRES
     mu_a = np.exp(-_K_UNIT * da * da)
     mu_b = np.exp(-_K_UNIT * db * db)
-    strengths = np.minimum(mu_b[..., :, None], mu_a[..., None, :]).reshape(*u_a.shape, -1)
+    strengths = np.minimum(mu_b[..., :, None], mu_a[..., None, :]).reshape(u_a.shape + (-1,))
     o4 = np.maximum.reduceat(strengths[..., _ORDER], _STARTS, axis=-1)
     den = o4.sum(axis=-1)
     if output_weights is None:
         num = o4 @ OUTPUT_CENTRES_A
-        weights = np.ones(N_SETS)
     else:
-        weights = np.asarray(output_weights, dtype=float)
-        num = (o4 * weights) @ OUTPUT_CENTRES_A
-    fires = den > UNDERFLOW_STRENGTH
-    o5: NDArray[np.float64] = num / np.where(fires, den, 1.0)
-    if not np.all(fires):
-        # Memberships underflowed: the nearest sets' rule alone fires (as the reference).
+        num = (o4 * np.asarray(output_weights, dtype=float)) @ OUTPUT_CENTRES_A
+    if den.size == 0 or den.min() > UNDERFLOW_STRENGTH:
+        o5: NDArray[np.float64] = num / den
+    else:
+        # Memberships underflowed somewhere: there the nearest sets' rule alone fires (as
+        # in the reference).
+        fires = den > UNDERFLOW_STRENGTH
+        weights = (np.ones(N_SETS) if output_weights is None
+                   else np.asarray(output_weights, dtype=float))
         n = np.clip(np.rint((u_a + 1.0) * 3.0), 0, N_SETS - 1).astype(np.intp)
         m = np.clip(np.rint((u_b + 1.0) * 3.0), 0, N_SETS - 1).astype(np.intp)
         k = RULE_TABLE[m, n]
         w_k = np.take_along_axis(np.broadcast_to(weights, (*k.shape, N_SETS)), k[..., None],
                                  axis=-1)[..., 0]
-        o5 = np.where(fires, o5, w_k * OUTPUT_CENTRES_A[k])
+        o5 = np.where(fires, num / np.where(fires, den, 1.0), w_k * OUTPUT_CENTRES_A[k])
     limited: NDArray[np.float64] = np.minimum(np.maximum(o5, 0.0), COIL_MAX_CURRENT_A)
     return limited
 
