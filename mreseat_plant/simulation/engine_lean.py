@@ -20,12 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mreseat_core.errors import SimulationError
-from mreseat_core.interfaces import (
-    Controller,
-    OfflineStepController,
-    StepValues,
-    measurement_factory,
-)
+from mreseat_core.interfaces import Controller, StepValues, measurement_factory
 from mreseat_plant.excitation.profiles import FloorExcitation
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.plant import DiscretePlant, LevelMatrices
@@ -74,9 +69,10 @@ def run_lean(plant: DiscretePlant, excitation: FloorExcitation, controller: Cont
     dt = plant.dt_s
     delay = config.control_delay_steps
     controller.reset()
-    fast: StepValues | None = None
-    if isinstance(controller, OfflineStepController) and callable(controller.offline_step):
-        fast = controller.offline_step(excitation.accel_m_per_s2, dt)
+    # The OfflineStepController hook, looked up directly (an isinstance test of a runtime
+    # protocol costs more than the lookup)
+    hook = getattr(controller, "offline_step", None)
+    fast: StepValues | None = hook(excitation.accel_m_per_s2, dt) if callable(hook) else None
     make_measurement = measurement_factory()
     control = controller.step
     bar = progress_bar(n, enabled=progress)

@@ -13,10 +13,12 @@ at an exact tie ``x_s'(x_s' - x_0') = 0`` perturbed by rounding.
 
 from __future__ import annotations
 
+from typing import Protocol
+
 import numpy as np
 from numpy.typing import NDArray
 
-from mreseat_core.errors import ParameterError, SimulationError
+from mreseat_core.errors import SimulationError
 from mreseat_core.interfaces import BatchMeasurement, Controller, SwitchingController
 from mreseat_plant.excitation.profiles import FloorExcitation
 from mreseat_plant.simulation.config import SimulationConfig
@@ -25,7 +27,11 @@ from mreseat_plant.simulation.plant import DiscretePlant, LevelMatrices
 from mreseat_plant.simulation.results import SimulationResult, build_result
 from mreseat_plant.simulation.stepper import initial_state_vector
 
-__all__ = ["run_switching", "switching_applies", "switching_levels"]
+__all__ = ["SwitchingRule", "run_switching", "switching_applies", "switching_levels"]
+
+
+class SwitchingRule(Controller, SwitchingController, Protocol):
+    """What the switching engine runs: a controller that is also a switching rule."""
 
 
 def _measurements(plant: DiscretePlant, states: NDArray[np.float64], u: NDArray[np.float64],
@@ -44,10 +50,9 @@ def _measurements(plant: DiscretePlant, states: NDArray[np.float64], u: NDArray[
     )
 
 
-def switching_applies(controller: Controller, config: SimulationConfig) -> bool:
-    """True for a :class:`SwitchingController` with an ideal coil and a fixed MRE frequency."""
-    if not isinstance(controller, SwitchingController):
-        return False
+def switching_applies(config: SimulationConfig) -> bool:
+    """True when a :class:`SwitchingController` may run on the switching engine: an ideal
+    coil and a fixed MRE frequency (the caller checks the controller's type)."""
     return config.coil is None and config.mre_frequency == "fixed"
 
 
@@ -59,7 +64,7 @@ def switching_levels(controller: SwitchingController, config: SimulationConfig,
             for i in currents]
 
 
-def run_switching(plant: DiscretePlant, excitation: FloorExcitation, controller: Controller,
+def run_switching(plant: DiscretePlant, excitation: FloorExcitation, controller: SwitchingRule,
                   config: SimulationConfig, *, min_horizon: int = 128,
                   max_horizon: int = 512, growth: float = 2.0) -> SimulationResult:
     """Run a switching rule event by event (see the module docstring).
@@ -67,9 +72,8 @@ def run_switching(plant: DiscretePlant, excitation: FloorExcitation, controller:
     Parameters
     ----------
     plant, excitation, config
-        Checked by the caller; ``controller`` and ``config`` must satisfy
-        :func:`switching_applies`.
-    controller : Controller and SwitchingController
+        Checked by the caller; ``config`` must satisfy :func:`switching_applies`.
+    controller : SwitchingRule
         Reset here; only its ``select_level`` is called.
     min_horizon, max_horizon : int
         Bounds of the number of speculated samples per block [samples].
@@ -86,11 +90,6 @@ def run_switching(plant: DiscretePlant, excitation: FloorExcitation, controller:
     SimulationError
         A level whose discretisation is unstable (spectral radius >= 1).
     """
-    if not switching_applies(controller, config) or not isinstance(controller,
-                                                                   SwitchingController):
-        msg = (f"controller={controller!r} with this config cannot use the switching engine; "
-               "expected a SwitchingController, an ideal coil and mre_frequency='fixed'")
-        raise ParameterError(msg)
     levels_a = [min(max(float(i), 0.0), plant.max_current_a)
                 for i in controller.switching_levels_a]
     init = min(max(config.initial_current_a, 0.0), plant.max_current_a)

@@ -31,7 +31,7 @@ with the reason it was chosen, and recorded in :attr:`SimulationResult.engine`.
 from __future__ import annotations
 
 import logging
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Controller, SwitchingController
@@ -42,6 +42,7 @@ from mreseat_plant.simulation.engine_constant import constant_applies, simulate_
 from mreseat_plant.simulation.engine_lean import lean_applies, run_lean
 from mreseat_plant.simulation.engine_step import run_step
 from mreseat_plant.simulation.engine_switching import (
+    SwitchingRule,
     run_switching,
     switching_applies,
     switching_levels,
@@ -108,7 +109,7 @@ def choose_engine(engine: str, controller: Controller, config: SimulationConfig,
         msg = ("engine='constant' needs a controller with constant_current_a, a fixed MRE "
                "frequency and an applied current that never changes")
         raise ParameterError(msg)
-    if (engine in ("auto", "switching") and switching_applies(controller, config)
+    if (engine in ("auto", "switching") and switching_applies(config)
             and isinstance(controller, SwitchingController)):
         if engine == "switching":
             return EngineChoice("switching", "requested")
@@ -173,7 +174,8 @@ def simulate(excitation: FloorExcitation, controller: Controller,
         return simulate_constant_current(excitation, constant, cfg, plant=p,
                                          controller_name=controller.name)
     if choice.engine == "switching":
-        return run_switching(p, excitation, controller, cfg)
+        # choose_engine checked isinstance(controller, SwitchingController), a costly test
+        return run_switching(p, excitation, cast(SwitchingRule, controller), cfg)
     if choice.engine == "lean":
         return run_lean(p, excitation, controller, cfg, progress=progress)
     return run_step(p, excitation, controller, cfg, progress=progress)
