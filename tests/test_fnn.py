@@ -246,7 +246,7 @@ def test_backpropagation_step_eq_5_30() -> None:
     w = [1.0] * N_SETS
     backpropagate(w, list(o4), d, o5, eta)
     np.testing.assert_allclose(w, expected, rtol=1e-12, atol=1e-15)
-    assert strength_sum([0.1, 0.2, 0.3]) == (0.1 + 0.2) + 0.3
+    assert strength_sum([0.1, 0.2, 0.3, 0.0, 0.0, 0.0, 0.4]) == ((0.1 + 0.2) + 0.3) + 0.4
 
 
 def test_bad_parameters_rejected() -> None:

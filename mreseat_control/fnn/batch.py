@@ -49,7 +49,7 @@ def normalised_command(u_a: NDArray[np.float64], u_b: NDArray[np.float64],
     db = u_b[..., None] - _UNIT_CENTRES
     mu_a = np.exp(-_K_UNIT * da * da)
     mu_b = np.exp(-_K_UNIT * db * db)
-    strengths = np.minimum(mu_b[..., :, None], mu_a[..., None, :]).reshape(u_a.shape + (-1,))
+    strengths = np.minimum(mu_b[..., :, None], mu_a[..., None, :]).reshape((*u_a.shape, -1))
     o4 = np.maximum.reduceat(strengths[..., _ORDER], _STARTS, axis=-1)
     den = o4.sum(axis=-1)
     if output_weights is None:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import MutableSequence, Sequence
 
-from mreseat_control.fnn.parameters import N_SETS, OUTPUT_CENTRES
+from mreseat_control.fnn.parameters import OUTPUT_CENTRES
 
 __all__ = ["THESIS_LEARNING_RATE", "backpropagate", "strength_sum"]
 
@@ -26,15 +26,18 @@ THESIS_LEARNING_RATE = 0.1
 
 
 def strength_sum(strengths: Sequence[float]) -> float:
-    """``sum O^4`` added left to right, from NB to PB.
+    """``sum O^4`` of the seven strengths, added left to right from NB to PB.
 
     The order every evaluator sums in (``builtins.sum`` compensates rounding from Python
     3.12 on, which would differ in the last bit).
     """
-    total = 0.0
-    for value in strengths:
-        total += value
-    return total
+    nb, nm, ns, zo, ps, pm, pb = strengths
+    return nb + nm + ns + zo + ps + pm + pb
+
+
+_NONZERO_CENTRES: tuple[tuple[int, float], ...] = tuple(
+    (k, c) for k, c in enumerate(OUTPUT_CENTRES) if c != 0.0)
+"""``(i, Centroid_i)`` of the output sets off zero (ZO's term of Eq. 5-30 is exactly zero)."""
 
 
 def backpropagate(weights: MutableSequence[float], strengths: Sequence[float],
@@ -57,5 +60,5 @@ def backpropagate(weights: MutableSequence[float], strengths: Sequence[float],
     """
     delta = -(desired_current_a - o5_a)
     scale = learning_rate * delta / strength_sum(strengths)
-    for k in range(N_SETS):
-        weights[k] -= scale * strengths[k] * OUTPUT_CENTRES[k]
+    for k, centroid in _NONZERO_CENTRES:
+        weights[k] -= scale * strengths[k] * centroid
