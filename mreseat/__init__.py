@@ -5,6 +5,7 @@ Sub-packages
 nodes       thin ROS 2 shells: plant, coil driver, excitation, controller, recorder
 runtime     what every node process shares: parameters, scheduling, GraphNode, spin
 recording   the recorder's ROS-free parts: direct MCAP appending, stamp offsets
+plant_loop  the plant node's ROS-free logic: floor buffer, reply pairing, pacer, run
 launcher    ``mreseat launch``: YAML launch files without ros2cli
 cli         the ``mreseat`` command line (one module per subcommand)
 bags        reading bags and floor records without ROS
