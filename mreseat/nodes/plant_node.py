@@ -85,7 +85,13 @@ from mreseat_msgs_py.topics import (
     SEAT_ACCEL,
     SUSPENSION_STATE,
 )
-from mreseat_msgs_py.wire import current_from_cdr, floor_message_from_cdr, state_values_to_cdr
+from mreseat_msgs_py.wire import (
+    WIRE_FALLBACK_REASON,
+    WIRE_PATH,
+    current_from_cdr,
+    floor_message_from_cdr,
+    state_values_to_cdr,
+)
 
 if TYPE_CHECKING:
     from mreseat_plant.simulation.stepper import PlantStepper, StepOutputs
@@ -271,6 +277,7 @@ class PlantNode(GraphNode):
         self._pacer = self.loop.pacer
         self._clock_period_steps = p.clock_period_steps
 
+        self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         self._state_pub = self.create_publisher(
             JointTrajectory, SUSPENSION_STATE.name, qos_profile(SUSPENSION_STATE)
         )
@@ -452,7 +459,7 @@ class PlantNode(GraphNode):
         return self.loop.summary(bad_messages=self.bad_messages, last=last)
 
     def diagnostic_values(self) -> dict[str, float | int | str]:
-        return self.summary(last=2000)
+        return {**super().diagnostic_values(), **self.summary(last=2000)}
 
 
 def create_node(**kwargs: Any) -> PlantNode:
