@@ -3,7 +3,9 @@
 One function per parameter set, ``kernel(a4, v_r, desired=None) -> O^5`` [A], used by every
 per-step path of the PSO-FNN controller (the split command, the whole step, the offline
 closed loop). It returns the reference's ``O^5`` (:func:`mreseat_control.fnn.reference.
-evaluate_layers`) to the last bit, and then either
+evaluate_layers`) to the last bit (but for an input within rounding of the midpoint between
+two centres, where the nearest set is ambiguous: :func:`mreseat_control.fnn.rules.
+candidate_rules`), and then either
 
 * ``desired`` is None: keeps ``O^4`` in the strengths list it was built with, so that a later
   :func:`mreseat_control.fnn.learning.backpropagate` is the reference learning step; or
@@ -159,7 +161,7 @@ def build_kernel(sets: MembershipSets, weights: list[float], strengths: list[flo
             pos = (x2 - first_b) * inv_b
             m_star = 0 if pos <= 0.5 else (top if pos >= upper else int(pos + 0.5))
         except ValueError:
-            msg = (f"FNN inputs a4={x1!r} m/s^2, v_r={x2!r} m/s; expected numbers, not NaN")
+            msg = f"FNN inputs a4={x1!r} m/s^2, v_r={x2!r} m/s; expected numbers, not NaN"
             raise ParameterError(msg) from None
         o5 = pairs[N_SETS * n_star + m_star](x1, x2, d)
         if o5 is None:  # every membership underflowed: the reference's limit rule
