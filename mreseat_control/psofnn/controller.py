@@ -27,14 +27,12 @@ from numpy.typing import NDArray
 
 from mreseat_control.dominant_frequency import DominantFrequencyEstimator, EstimatorParameters
 from mreseat_control.fnn.network import MamdaniFnn
-from mreseat_control.limits import COIL_MAX_CURRENT_A
+from mreseat_control.limits import limit_current
 from mreseat_control.psofnn.parameters import PsoFnnParameters, load_parameters
 from mreseat_control.scheduled import CurrentMap, default_best_current_map
 from mreseat_core.interfaces import Measurement, StepValues
 
 __all__ = ["PsoFnnController", "make_psofnn_controller"]
-
-_MAX_A = COIL_MAX_CURRENT_A
 
 
 class PsoFnnController:
@@ -109,7 +107,7 @@ class PsoFnnController:
         o5 = self._kernel(float(measurement.head_accel_m_per_s2),
                           float(measurement.relative_velocity_m_per_s))
         self._pending = (measurement.floor_accel_m_per_s2, dt_s, o5)
-        return 0.0 if o5 < 0.0 else (_MAX_A if o5 > _MAX_A else o5)
+        return limit_current(o5)
 
     def finish_step(self) -> None:
         """The online learning of the step :meth:`command` began (Eqs 5-28..5-31)."""
@@ -147,7 +145,7 @@ class PsoFnnController:
         desired = self._desired_after(measurement.floor_accel_m_per_s2, dt_s)
         o5 = self._kernel(float(measurement.head_accel_m_per_s2),
                           float(measurement.relative_velocity_m_per_s), desired)
-        return 0.0 if o5 < 0.0 else (_MAX_A if o5 > _MAX_A else o5)
+        return limit_current(o5)
 
     def prewarm(self, dt_s: float) -> None:
         """Build, before the loop, what the first steps at ``dt_s`` [s] would build.
@@ -182,7 +180,7 @@ class PsoFnnController:
                         relative_velocity_m_per_s: float, mre_deflection_m: float,
                         coil_current_a: float) -> float:
             o5 = kernel(head_accel_m_per_s2, relative_velocity_m_per_s, next_desired())
-            return 0.0 if o5 < 0.0 else (_MAX_A if o5 > _MAX_A else o5)
+            return limit_current(o5)
 
         return step_values
 
