@@ -2,7 +2,7 @@
 
 This is the only place that knows message layouts (see :mod:`mreseat_msgs_py.topics` for the
 contract). Every ``*_from_msg`` validates what it reads and raises
-:class:`~mreseat_core.errors.ParameterError` naming the bad field, so a node can count and
+:class:`~mreseat_core.errors.MessageError` naming the bad field, so a node can count and
 log a malformed message instead of crashing. Times are int nanoseconds here (the ROS boundary)
 and float seconds in the libraries.
 """
@@ -24,7 +24,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from mreseat_core.errors import ParameterError
+from mreseat_core.errors import MessageError, ParameterError
 from mreseat_core.interfaces import Measurement, measurement_factory
 from mreseat_msgs_py.topics import FLOOR_JOINT, STATE_JOINTS
 
@@ -83,7 +83,7 @@ def _finite(name: str, value: float, unit: str) -> float:
     value_f = float(value)
     if not math.isfinite(value_f):
         msg = f"{name}={value!r} is not finite; expected a finite value in {unit}"
-        raise ParameterError(msg)
+        raise MessageError(msg)
     return value_f
 
 
@@ -99,7 +99,7 @@ def current_to_msg(current_a: float, msg: Float64 | None = None) -> Float64:
 
 
 def current_from_msg(msg: Float64) -> float:
-    """Current [A] from a ``std_msgs/Float64``; raises ParameterError if not finite.
+    """Current [A] from a ``std_msgs/Float64``; raises MessageError if not finite.
 
     Range limiting (0..2 A) is the coil model's job, so an out-of-range value is returned as
     is and the receiver clamps and counts it.
@@ -179,11 +179,11 @@ def floor_chunk_to_msg(chunk: FloorChunk) -> JointTrajectory:
 
 
 def floor_chunk_from_msg(msg: JointTrajectory) -> FloorChunk:
-    """FloorChunk from a ``floor/trajectory`` message; raises ParameterError if malformed."""
+    """FloorChunk from a ``floor/trajectory`` message; raises MessageError if malformed."""
     names = list(msg.joint_names)
     if FLOOR_JOINT not in names:
         err = f"floor/trajectory joint_names={names!r}; expected to contain {FLOOR_JOINT!r}"
-        raise ParameterError(err)
+        raise MessageError(err)
     j = names.index(FLOOR_JOINT)
     start_ns = time_to_ns(msg.header.stamp)
     n = len(msg.points)
@@ -202,15 +202,15 @@ def floor_chunk_from_msg(msg: JointTrajectory) -> FloorChunk:
                     f"floor/trajectory points[{i}].{field} has {len(values)} values; "
                     f"expected {len(names)}"
                 )
-                raise ParameterError(err)
+                raise MessageError(err)
             data[row, i] = values[j]
         stamps[i] = start_ns + duration_to_ns(point.time_from_start)
     if not np.isfinite(data).all():
         err = "floor/trajectory contains a non-finite position, velocity or acceleration"
-        raise ParameterError(err)
+        raise MessageError(err)
     if n > 1 and not (np.diff(stamps) > 0).all():
         err = "floor/trajectory points are not in strictly increasing time order"
-        raise ParameterError(err)
+        raise MessageError(err)
     return FloorChunk(stamps, data[0], data[1], data[2])
 
 
@@ -290,14 +290,14 @@ def state_to_msg(state: SuspensionState, msg: JointTrajectory | None = None) -> 
 
 
 def state_from_msg(msg: JointTrajectory) -> SuspensionState:
-    """SuspensionState from a ``suspension/state`` message; raises ParameterError if malformed."""
+    """SuspensionState from a ``suspension/state`` message; raises MessageError if malformed."""
     names = list(msg.joint_names)
     if names != list(STATE_JOINTS):
         err = f"suspension/state joint_names={names!r}; expected {list(STATE_JOINTS)!r}"
-        raise ParameterError(err)
+        raise MessageError(err)
     if len(msg.points) != 1:
         err = f"suspension/state has {len(msg.points)} points; expected exactly 1"
-        raise ParameterError(err)
+        raise MessageError(err)
     point = msg.points[0]
     arrays: list[tuple[float, float, float, float]] = []
     isfinite = math.isfinite
@@ -308,10 +308,10 @@ def state_from_msg(msg: JointTrajectory) -> SuspensionState:
                 f"suspension/state {field} has {len(vals)} values; "
                 f"expected {len(STATE_JOINTS)}"
             )
-            raise ParameterError(err)
+            raise MessageError(err)
         if not all(map(isfinite, vals)):
             err = f"suspension/state {field}={list(vals)!r} contains a non-finite value"
-            raise ParameterError(err)
+            raise MessageError(err)
         arrays.append(vals)
     return SuspensionState(
         stamp_ns=time_to_ns(msg.header.stamp),
@@ -332,7 +332,7 @@ def measurement_from_state_msg(msg: JointTrajectory, rate_hz: float | None = Non
 
     The same checks and the same values to the last bit (``tests/test_msgs_contract.py``),
     without the intermediate :class:`SuspensionState`. A malformed message raises the
-    :class:`ParameterError` of :func:`state_from_msg`.
+    :class:`~mreseat_core.errors.MessageError` of :func:`state_from_msg`.
     """
     points = msg.points
     if len(points) == 1 and msg.joint_names == _STATE_JOINT_LIST:

@@ -49,7 +49,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
-from mreseat_core.errors import ParameterError
+from mreseat_core.errors import MessageError, ParameterError
 from mreseat_core.interfaces import Measurement
 from mreseat_msgs_py.conversions import (
     FloorChunk,
@@ -182,13 +182,13 @@ def _general_state(data: bytes) -> JointTrajectory:
         return deserialize_message(data, JointTrajectory)
     except Exception as err:  # not a JointTrajectory at all
         msg = f"suspension/state of {len(data)} bytes cannot be deserialised: {err}"
-        raise ParameterError(msg) from err
+        raise MessageError(msg) from err
 
 
 def measurement_from_state_cdr(data: bytes, rate_hz: float | None = None) -> Measurement:
     """``measurement_from_state_msg(deserialize_message(data, JointTrajectory), rate_hz)``.
 
-    The same Measurement to the last bit and the same ParameterError for a malformed
+    The same Measurement to the last bit and the same MessageError for a malformed
     message (those take that general path).
     """
     if (_STRUCT and len(data) == _STATE_SIZE and data[0:2] == _CDR_LE
@@ -220,7 +220,7 @@ def current_from_cdr(data: bytes) -> float:
             value = deserialize_message(data, Float64).data
         except Exception as err:
             msg = f"coil current message of {len(data)} bytes cannot be deserialised: {err}"
-            raise ParameterError(msg) from err
+            raise MessageError(msg) from err
     return current_from_msg(Float64(data=value)) if not math.isfinite(value) else value
 
 
@@ -359,7 +359,7 @@ def floor_chunk_to_cdr(chunk: FloorChunk) -> bytes:
 def floor_chunk_from_cdr(data: bytes) -> FloorChunk:
     """``floor_chunk_from_msg(deserialize_message(data, JointTrajectory))``.
 
-    The same chunk to the last bit and the same ParameterError for a malformed message
+    The same chunk to the last bit and the same MessageError for a malformed message
     (anything not in the layout above takes that general path).
     """
     return floor_message_from_cdr(data)[1]
@@ -402,7 +402,7 @@ def floor_message_from_cdr(data: bytes) -> tuple[int, FloorChunk]:
         msg = deserialize_message(data, JointTrajectory)
     except Exception as err:
         msg_ = f"floor/trajectory of {len(data)} bytes cannot be deserialised: {err}"
-        raise ParameterError(msg_) from err
+        raise MessageError(msg_) from err
     stamp = msg.header.stamp
     return int(stamp.sec) * _NS + int(stamp.nanosec), floor_chunk_from_msg(msg)
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from rosbags.typesys import Stores, get_typestore
 
-from mreseat_core.errors import ParameterError
+from mreseat_core.errors import MessageError, ParameterError
 from mreseat_msgs_py.topics import STATE_JOINTS, TOPICS, markdown_table
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,20 +72,20 @@ def test_state_round_trip_and_measurement() -> None:
 def test_bad_messages_raise_parameter_error_naming_the_field() -> None:
     from std_msgs.msg import Float64
 
-    with pytest.raises(ParameterError, match=r"coil current data=nan is not finite"):
+    with pytest.raises(MessageError, match=r"coil current data=nan is not finite"):
         conv.current_from_msg(Float64(data=math.nan))
     msg = conv.state_to_msg(conv.SuspensionState(0, (0.0,) * 4, (0.0,) * 4, (0.0,) * 4, 0.0))
     msg.joint_names = ["floor", "seat"]
-    with pytest.raises(ParameterError, match=r"suspension/state joint_names=\['floor', 'seat'\]"):
+    with pytest.raises(MessageError, match=r"suspension/state joint_names=\['floor', 'seat'\]"):
         conv.state_from_msg(msg)
     msg = conv.state_to_msg(conv.SuspensionState(0, (0.0,) * 4, (0.0,) * 4, (0.0,) * 4, 0.0))
     msg.points[0].accelerations = [0.0, math.inf, 0.0, 0.0]
-    with pytest.raises(ParameterError, match=r"accelerations=.*contains a non-finite value"):
+    with pytest.raises(MessageError, match=r"accelerations=.*contains a non-finite value"):
         conv.state_from_msg(msg)
     chunk = conv.floor_chunk_to_msg(conv.FloorChunk(
         np.array([0, 1000], dtype=np.int64), np.zeros(2), np.zeros(2), np.zeros(2)))
     chunk.joint_names = ["base"]
-    with pytest.raises(ParameterError, match=r"expected to contain 'floor'"):
+    with pytest.raises(MessageError, match=r"expected to contain 'floor'"):
         conv.floor_chunk_from_msg(chunk)
 
 
@@ -127,7 +127,7 @@ def test_recorder_stamp_offsets_follow_the_message_classes() -> None:
 
 def test_measurement_from_state_msg_equals_state_from_msg_measurement() -> None:
     """The controller node's one-pass conversion: the same Measurement to the last bit, and
-    the same ParameterError for a malformed message."""
+    the same MessageError for a malformed message."""
     rng = np.random.default_rng(11)
     for k in (0, 1, 999, 1234, 987_654):
         vals = rng.normal(0.0, 1.0, 13).tolist()
@@ -140,17 +140,17 @@ def test_measurement_from_state_msg_equals_state_from_msg_measurement() -> None:
             assert conv.measurement_from_state_msg(msg, rate) == state.measurement(rate)
     msg = conv.state_to_msg(conv.SuspensionState(0, (0.0,) * 4, (0.0,) * 4, (0.0,) * 4, 0.0))
     msg.points[0].velocities = [0.0, math.nan, 0.0, 0.0]
-    with pytest.raises(ParameterError, match=r"velocities=.*contains a non-finite value"):
+    with pytest.raises(MessageError, match=r"velocities=.*contains a non-finite value"):
         conv.measurement_from_state_msg(msg, 1000.0)
     msg.points[0].velocities = [0.0, 0.0, 0.0]
-    with pytest.raises(ParameterError, match=r"velocities has 3 values; expected 4"):
+    with pytest.raises(MessageError, match=r"velocities has 3 values; expected 4"):
         conv.measurement_from_state_msg(msg, 1000.0)
     msg.points = []
-    with pytest.raises(ParameterError, match=r"has 0 points; expected exactly 1"):
+    with pytest.raises(MessageError, match=r"has 0 points; expected exactly 1"):
         conv.measurement_from_state_msg(msg)
     msg = conv.state_to_msg(conv.SuspensionState(0, (0.0,) * 4, (0.0,) * 4, (0.0,) * 4, 0.0))
     msg.joint_names = ["floor", "seat"]
-    with pytest.raises(ParameterError, match=r"suspension/state joint_names=\['floor', 'seat'\]"):
+    with pytest.raises(MessageError, match=r"suspension/state joint_names=\['floor', 'seat'\]"):
         conv.measurement_from_state_msg(msg)
 
 
@@ -198,16 +198,16 @@ def test_wire_state_and_current_equal_rclpy_serialization() -> None:
         assert wire.current_from_cdr(serialize_message(Float64(data=current))) == current
     bad = conv.state_to_msg(conv.SuspensionState(0, (0.0,) * 4, (0.0,) * 4, (0.0,) * 4, 0.0))
     bad.points[0].accelerations = [0.0, math.inf, 0.0, 0.0]
-    with pytest.raises(ParameterError, match=r"accelerations=.*contains a non-finite value"):
+    with pytest.raises(MessageError, match=r"accelerations=.*contains a non-finite value"):
         wire.measurement_from_state_cdr(serialize_message(bad))
     bad.joint_names = ["floor", "seat"]
-    with pytest.raises(ParameterError, match=r"joint_names=\['floor', 'seat'\]"):
+    with pytest.raises(MessageError, match=r"joint_names=\['floor', 'seat'\]"):
         wire.measurement_from_state_cdr(serialize_message(bad))
-    with pytest.raises(ParameterError, match=r"suspension/state of 3 bytes cannot be"):
+    with pytest.raises(MessageError, match=r"suspension/state of 3 bytes cannot be"):
         wire.measurement_from_state_cdr(b"\x00\x01\x00")
-    with pytest.raises(ParameterError, match=r"coil current data=nan is not finite"):
+    with pytest.raises(MessageError, match=r"coil current data=nan is not finite"):
         wire.current_from_cdr(serialize_message(Float64(data=math.nan)))
-    with pytest.raises(ParameterError, match=r"coil current message of 2 bytes"):
+    with pytest.raises(MessageError, match=r"coil current message of 2 bytes"):
         wire.current_from_cdr(b"\x00\x01")
 
 
@@ -369,16 +369,16 @@ def test_wire_floor_other_layouts_take_the_general_path() -> None:
 
 
 def test_wire_floor_bad_messages_raise_the_reference_error() -> None:
-    """Malformed chunks raise the ParameterError of floor_chunk_from_msg; bytes that are not a
-    JointTrajectory raise a ParameterError saying so (never another exception)."""
+    """Malformed chunks raise the MessageError of floor_chunk_from_msg; bytes that are not a
+    JointTrajectory raise a MessageError saying so (never another exception)."""
     from rclpy.serialization import serialize_message
 
     from mreseat_msgs_py import wire
 
     def both(msg: object, pattern: str) -> None:
-        with pytest.raises(ParameterError, match=pattern) as want:
+        with pytest.raises(MessageError, match=pattern) as want:
             conv.floor_chunk_from_msg(msg)
-        with pytest.raises(ParameterError, match=pattern) as got:
+        with pytest.raises(MessageError, match=pattern) as got:
             wire.floor_chunk_from_cdr(serialize_message(msg))
         assert str(got.value) == str(want.value)
 
@@ -391,7 +391,7 @@ def test_wire_floor_bad_messages_raise_the_reference_error() -> None:
             bad_chunk = conv.FloorChunk(chunk.stamp_ns, **arrays)
             pattern = r"contains a non-finite position, velocity or acceleration"
             both(conv.floor_chunk_to_msg(bad_chunk), pattern)
-            with pytest.raises(ParameterError, match=pattern):
+            with pytest.raises(MessageError, match=pattern):
                 wire.floor_chunk_from_cdr(wire.floor_chunk_to_cdr(bad_chunk))
     for stamps in ([0, 5, 5, 9], [0, 5, 4, 9], [9, 5, 3, 1]):
         unordered = conv.FloorChunk(np.array(stamps, dtype=np.int64) + 1_500_000_000,
@@ -399,7 +399,7 @@ def test_wire_floor_bad_messages_raise_the_reference_error() -> None:
                                     chunk.accel_m_per_s2)
         pattern = r"not in strictly increasing time order"
         both(conv.floor_chunk_to_msg(unordered), pattern)
-        with pytest.raises(ParameterError, match=pattern):
+        with pytest.raises(MessageError, match=pattern):
             wire.floor_message_from_cdr(wire.floor_chunk_to_cdr(unordered))
     for names in (["flood"], ["base"], [], ["seat", "head"]):  # "flood": the same length
         msg = conv.floor_chunk_to_msg(chunk)
@@ -408,19 +408,19 @@ def test_wire_floor_bad_messages_raise_the_reference_error() -> None:
     msg = conv.floor_chunk_to_msg(chunk)
     msg.joint_names = ["x", "floor"]  # one value per point for two joints
     both(msg, r"points\[0\]\.positions has 1 values; expected 2")
-    with pytest.raises(ParameterError, match=r"floor/trajectory of 3 bytes cannot be deserial"):
+    with pytest.raises(MessageError, match=r"floor/trajectory of 3 bytes cannot be deserial"):
         wire.floor_chunk_from_cdr(b"\x00\x01\x00")
-    with pytest.raises(ParameterError, match=r"floor/trajectory of 0 bytes cannot be deserial"):
+    with pytest.raises(MessageError, match=r"floor/trajectory of 0 bytes cannot be deserial"):
         wire.floor_message_from_cdr(b"")
     ours = wire.floor_chunk_to_cdr(chunk)
-    with pytest.raises(ParameterError, match=r"floor/trajectory of 200 bytes cannot be"):
+    with pytest.raises(MessageError, match=r"floor/trajectory of 200 bytes cannot be"):
         wire.floor_chunk_from_cdr(ours[:200])  # truncated inside the points
     rng = np.random.default_rng(21)
     for i in range(60):
         data = rng.bytes(int(rng.integers(0, 400)))
         if i % 2:  # past the encapsulation check, into the layout code with a garbage count
             data = b"\x00\x01\x00\x00" + data
-        with pytest.raises(ParameterError, match=r"^floor/trajectory "):
+        with pytest.raises(MessageError, match=r"^floor/trajectory "):
             wire.floor_message_from_cdr(data)
 
 
@@ -440,7 +440,7 @@ def test_wire_floor_garbage_count_builds_no_layout(monkeypatch: pytest.MonkeyPat
     monkeypatch.setattr(wire, "_floor_layout", spy)
     for n in (2, 60_000, 100_000):
         data = b"\x00\x01\x00\x00" + bytes(36) + n.to_bytes(4, "little") + bytes(20)
-        with pytest.raises(ParameterError, match=r"^floor/trajectory "):
+        with pytest.raises(MessageError, match=r"^floor/trajectory "):
             wire.floor_message_from_cdr(data)
     assert asked == []  # 64 bytes hold no point of the layout
 

@@ -32,7 +32,7 @@ from std_msgs.msg import Float64
 from mreseat.runtime.graph_node import GraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
-from mreseat_core.errors import ParameterError
+from mreseat_core.errors import MessageError, ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import COIL_CURRENT, COIL_CURRENT_CMD
@@ -130,7 +130,7 @@ class CoilDriverNode(GraphNode):
     def _on_command(self, data: bytes) -> None:
         try:
             self.command_a = current_from_cdr(data)
-        except ParameterError as err:
+        except MessageError as err:
             self.bad_message(COIL_CURRENT_CMD.name, err)
             if self.params.time_mode == "lockstep":
                 self.held_commands += 1

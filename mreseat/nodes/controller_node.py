@@ -33,7 +33,7 @@ from trajectory_msgs.msg import JointTrajectory
 from mreseat.runtime.graph_node import GraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
-from mreseat_core.errors import ParameterError
+from mreseat_core.errors import MessageError, ParameterError
 from mreseat_core.interfaces import Controller, SplitStepController
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import COIL_CURRENT_CMD, SUSPENSION_STATE
@@ -145,7 +145,7 @@ class ControllerNode(GraphNode):
     def _on_state(self, data: bytes) -> None:
         try:
             measurement = measurement_from_state_cdr(data, self._rate_hz)
-        except ParameterError as err:
+        except MessageError as err:
             self.bad_message(SUSPENSION_STATE.name, err)
             return
         command = float(self._step(measurement, self._dt_s))

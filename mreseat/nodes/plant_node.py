@@ -65,7 +65,7 @@ from mreseat.plant_loop.loop import PlantLoop
 from mreseat.runtime.graph_node import GraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
-from mreseat_core.errors import ParameterError
+from mreseat_core.errors import MessageError, ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.conversions import (
     SuspensionState,
@@ -319,7 +319,7 @@ class PlantNode(GraphNode):
             loop.floor.arrived()
             try:
                 stamp_ns, chunk = floor_message_from_cdr(data)
-            except ParameterError as err:
+            except MessageError as err:
                 self.bad_message(FLOOR_TRAJECTORY.name, err)
                 return
             if len(chunk) == 0:  # end-of-record marker, stamped with the last sample's time
@@ -333,7 +333,7 @@ class PlantNode(GraphNode):
         with self._lock:
             try:
                 value = current_from_cdr(data)
-            except ParameterError as err:
+            except MessageError as err:
                 self.bad_message(COIL_CURRENT.name, err)
                 return
             self.loop.current(value)
