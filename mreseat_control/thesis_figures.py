@@ -14,9 +14,13 @@ the three strategies (PSO-FNN, ON-OFF = on-off skyhook, passive 0 A):
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:  # the simulation stack is imported when the figures are made
+    from mreseat_control.psofnn.parameters import PsoFnnParameters
+    from mreseat_plant.simulation.config import SimulationConfig
 
 __all__ = ["SECTION_5_6_EXCITATIONS", "write_section_5_6_figures"]
 
@@ -39,7 +43,8 @@ def _amplitude_spectrum(x: np.ndarray, fs_hz: float) -> tuple[np.ndarray, np.nda
 
 
 def write_section_5_6_figures(out_dir: str | Path = "out/figures", *, seed: int = 0,
-                              parameters: Any = None, config: Any = None,
+                              parameters: PsoFnnParameters | None = None,
+                              config: SimulationConfig | None = None,
                               show_window_s: float | None = 2.0) -> list[Path]:
     """Simulate the section 5.6 cases and write their figures as PNG; returns the paths.
 

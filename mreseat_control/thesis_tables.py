@@ -20,10 +20,16 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from mreseat_core.comparison import ComparisonRow
 from mreseat_core.interfaces import Controller
+
+if TYPE_CHECKING:  # the simulation stack is imported when a table is run, not with this module
+    from mreseat_control.psofnn.parameters import PsoFnnParameters
+    from mreseat_plant.excitation.profiles import FloorExcitation
+    from mreseat_plant.simulation.config import SimulationConfig
+    from mreseat_plant.simulation.results import SimulationResult
 
 __all__ = [
     "THESIS_TABLES",
@@ -70,11 +76,12 @@ class ControllerRun:
     excitation: str
     controller: str
     metrics: dict[str, float]
-    result: Any
+    result: SimulationResult
     """The :class:`~mreseat_plant.simulation.results.SimulationResult` (for figures)."""
 
 
-def _thesis_controllers(parameters: Any = None) -> dict[str, Callable[[], Controller]]:
+def _thesis_controllers(parameters: PsoFnnParameters | None = None,
+                        ) -> dict[str, Callable[[], Controller]]:
     from mreseat_control.passive import PassiveController
     from mreseat_control.psofnn.controller import PsoFnnController
     from mreseat_control.psofnn.parameters import load_parameters
@@ -88,7 +95,8 @@ def _thesis_controllers(parameters: Any = None) -> dict[str, Callable[[], Contro
     }
 
 
-def _run(excitation: Any, controller: Controller, config: Any) -> tuple[dict[str, float], Any]:
+def _run(excitation: FloorExcitation, controller: Controller, config: SimulationConfig | None,
+         ) -> tuple[dict[str, float], SimulationResult]:
     from mreseat_plant.simulation.metrics import compute_metrics
     from mreseat_plant.simulation.run import simulate
 
@@ -96,8 +104,8 @@ def _run(excitation: Any, controller: Controller, config: Any) -> tuple[dict[str
     return compute_metrics(result).as_dict(), result
 
 
-def run_thesis_cases(table: str, *, seed: int = 0, config: Any = None,
-                     parameters: Any = None, duration_s: float | None = None,
+def run_thesis_cases(table: str, *, seed: int = 0, config: SimulationConfig | None = None,
+                     parameters: PsoFnnParameters | None = None, duration_s: float | None = None,
                      ) -> dict[str, ControllerRun]:
     """Simulate the three cases of thesis Table ``table`` ("5.3" or "5.4")."""
     from mreseat_control.psofnn.controller import PsoFnnController
@@ -117,7 +125,7 @@ def run_thesis_cases(table: str, *, seed: int = 0, config: Any = None,
     return runs
 
 
-def _thesis_alpha_beta() -> Any:
+def _thesis_alpha_beta() -> PsoFnnParameters:
     from mreseat_control.fnn.parameters import FnnParameters
     from mreseat_control.psofnn.parameters import (
         THESIS_ALPHA_M_PER_S2,
@@ -134,7 +142,8 @@ def _reduction_pct(value: float, passive: float) -> float:
     return 100.0 * (passive - value) / passive
 
 
-def reproduce_tables_5_3_5_4(*, seed: int = 0, config: Any = None, parameters: Any = None,
+def reproduce_tables_5_3_5_4(*, seed: int = 0, config: SimulationConfig | None = None,
+                             parameters: PsoFnnParameters | None = None,
                              runs: dict[str, dict[str, ControllerRun]] | None = None,
                              ) -> list[ComparisonRow]:
     """Thesis Tables 5.3 and 5.4 as :class:`~mreseat_core.comparison.ComparisonRow` rows.
@@ -219,8 +228,9 @@ COMPARISON_EXCITATIONS: dict[str, float] = {
 """Excitations and durations [s] of the controller comparison."""
 
 
-def _comparison_controllers(excitation: Any, config: Any, bound_segments: int,
-                            parameters: Any) -> dict[str, Callable[[], Controller]]:
+def _comparison_controllers(excitation: FloorExcitation, config: SimulationConfig | None,
+                            bound_segments: int, parameters: PsoFnnParameters | None,
+                            ) -> dict[str, Callable[[], Controller]]:
     from mreseat_control.best_constant import BestConstantController
     from mreseat_control.bound import OfflineBoundController
     from mreseat_control.passive import PassiveController
@@ -247,8 +257,8 @@ def _comparison_controllers(excitation: Any, config: Any, bound_segments: int,
 
 
 def run_controller_comparison(excitations: dict[str, float] | None = None, *, seed: int = 0,
-                              config: Any = None, bound_segments: int = 50,
-                              parameters: Any = None,
+                              config: SimulationConfig | None = None, bound_segments: int = 50,
+                              parameters: PsoFnnParameters | None = None,
                               progress: Callable[[str], None] | None = None,
                               ) -> dict[str, dict[str, ControllerRun]]:
     """Every registered controller on every excitation: ``{excitation: {controller: run}}``."""
