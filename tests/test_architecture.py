@@ -40,7 +40,8 @@ contract (it converts to and from the standard message types), so only its topic
 required to be ROS-free; ``mreseat`` is the ROS application, except for the plant node's
 logic (``mreseat.plant_loop``), kept ROS-free so that it is tested without ROS."""
 ROS_FREE_MODULES = ("mreseat_msgs_py.topics", "mreseat.plant_loop", "mreseat.recording",
-                    "mreseat.runtime.timer_slack", "mreseat.runtime.path_report")
+                    "mreseat.runtime.timer_slack", "mreseat.runtime.path_report",
+                    "mreseat.actuation")
 """Modules (a package: with its submodules) outside ``ROS_FREE_PACKAGES`` that are ROS-free."""
 
 

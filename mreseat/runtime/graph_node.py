@@ -51,6 +51,8 @@ class GraphNode(Node):
         self.in_busy_loop = False
         """True while :func:`~mreseat.runtime.spin.spin_nodes` polls this node's executor
         without sleeping."""
+        self.fail_safe_entered = False
+        """Set by the runtime once :meth:`enter_fail_safe` has been called."""
         self._idle_jobs: IdleJobs | None = None
         self.bad_messages = 0
         self.last_receive_s = time.monotonic()
@@ -197,6 +199,22 @@ class GraphNode(Node):
     def wants_drain(self) -> bool:
         """True if the node must keep receiving after a stop (the recorder)."""
         return False
+
+    def enter_fail_safe(self, reason: str) -> None:
+        """Go to the fail-safe state: 0 A, the passive, de-energised seat.
+
+        Called once by :func:`~mreseat.runtime.spin.spin_nodes` when spinning stops, for
+        whatever ``reason`` (the run's end, a signal, the launcher's death, a timeout, an
+        error), while the node can still publish; the executor keeps spinning until every
+        node's :meth:`fail_safe_reached` is True or
+        :data:`~mreseat.runtime.spin.FAIL_SAFE_MAX_S` has passed, and only then drains the
+        recorder and closes the nodes. The actuation nodes override it (the controller
+        commands 0 A, the coil driver ramps the coil to 0 A); the default does nothing.
+        """
+
+    def fail_safe_reached(self) -> bool:
+        """True once the node is in its fail-safe state (at once for most nodes)."""
+        return True
 
     def close(self) -> None:
         """Release resources (flush files); called once after spinning stops."""

@@ -33,6 +33,7 @@ from mreseat.runtime.timer_slack import reduce_timer_slack
 from mreseat_core.errors import MreseatError, ParameterError
 
 __all__ = [
+    "FAIL_SAFE_MAX_S",
     "IDLE_JOB_MAX_WAIT_S",
     "make_executor",
     "prefer_synchronous_publishing",
@@ -43,6 +44,10 @@ __all__ = [
 
 IDLE_JOB_MAX_WAIT_S = 0.05
 """A deferred job runs after at most this long [s] even if the loop is never idle."""
+
+FAIL_SAFE_MAX_S = 0.5
+"""How long [s] a stop keeps spinning for the nodes to reach their fail-safe state (0 A)
+before the recorder is drained and the nodes closed, whether they reached it or not."""
 
 
 def prefer_synchronous_publishing() -> None:
@@ -137,6 +142,7 @@ def spin_nodes(
             else:
                 executor.spin_until_future_complete(pending, timeout_sec=0.1)
         _end_busy_loop(nodes, idle_jobs)
+        _reach_fail_safe(executor, nodes, _stop_reason(stop_nodes))
         # A finished node keeps its writers alive a little (the plant: 1 s), so a lagging
         # reader, e.g. a recorder in another process, still gets or re-requests the last
         # samples; FastDDS drops what is unread when the writing process goes away.
@@ -153,6 +159,8 @@ def spin_nodes(
                 if idle > drain_idle_s:
                     break
     finally:
+        if ok():  # an exception skipped the fail-safe above: still end on 0 A
+            _reach_fail_safe(executor, nodes, "error while spinning")
         for node in nodes:
             try:
                 node.close()
@@ -161,6 +169,32 @@ def spin_nodes(
         executor.shutdown()
         for node in nodes:
             node.destroy_node()
+
+
+def _stop_reason(stop_nodes: Sequence[GraphNode]) -> str:
+    if stop_requested():
+        return "stop requested (signal)"
+    if stop_nodes and all(n.done.done() for n in stop_nodes):
+        return "run finished"
+    return "stopped (timeout or stop condition)"
+
+
+def _reach_fail_safe(executor: Executor, nodes: Sequence[GraphNode], reason: str) -> None:
+    """Every node's :meth:`~GraphNode.enter_fail_safe` once, then spin (timers still fire)
+    until all report :meth:`~GraphNode.fail_safe_reached`, at most :data:`FAIL_SAFE_MAX_S`."""
+    for node in nodes:
+        if node.fail_safe_entered:
+            continue
+        node.fail_safe_entered = True
+        try:
+            node.enter_fail_safe(reason)
+        except Exception as err:  # one node's failure must not keep the others energised
+            print(f"ERROR: {node.get_name()} entering its fail-safe state: {err}",
+                  file=sys.stderr)
+    deadline = time.monotonic() + FAIL_SAFE_MAX_S
+    while (ok() and time.monotonic() < deadline
+           and not all(n.fail_safe_reached() for n in nodes)):
+        executor.spin_once(timeout_sec=0.005)
 
 
 def _spin_busy(executor: Executor, nodes: Sequence[GraphNode], busy: Sequence[GraphNode],
