@@ -141,18 +141,25 @@ class GraphNode(Node):
         self.create_timer(period_s, lambda: self.defer(self.publish_diagnostics),
                           clock=self._wall_clock)
 
+    def diagnostic_status(self) -> tuple[str, str]:
+        """``(level, message)`` of the node's ``/diagnostics`` status: ``"warn"`` once a bad
+        message was counted, else ``"ok"``; subclasses raise it for their own faults
+        (``"error"`` while a fault lasts)."""
+        return ("warn" if self.bad_messages else "ok"), ""
+
     def publish_diagnostics(self) -> None:
         """Publish the current counters once."""
         if self._diag_pub is None:
             return
         values = self.diagnostic_values()
-        level = "warn" if self.bad_messages else "ok"
+        level, message = self.diagnostic_status()
         self._diag_pub.publish(
             diagnostics_to_msg(
                 self.get_clock().now().nanoseconds,
                 self.get_fully_qualified_name(),
                 values,
                 level=level,
+                message=message,
             )
         )
 
