@@ -53,6 +53,23 @@ def test_states_unanswered_beyond_the_horizon_expire() -> None:
     assert not pairing.pending
 
 
+def test_a_reply_after_its_state_timed_out_is_late_never_paired_later() -> None:
+    """A reply that finds no state within the horizon, less than a horizon after one timed
+    out, is the timed-out state's own: discarded and counted late; the next reply pairs with
+    the next state, its own (no shift)."""
+    pairing = ReplyPairing(0.25)
+    pairing.sent(0.0)  # times out at 0.25
+    pairing.answer(0.5)  # 0.25 after the time-out: still its (late) reply
+    assert (pairing.expired, pairing.late, pairing.unmatched, pairing.matched) == (1, 1, 0, 0)
+    pairing.sent(0.75)
+    pairing.answer(0.75 + DT)
+    assert list(pairing.latencies_s) == [DT]
+    pairing.answer(0.75 + 2 * DT)  # nothing timed out lately: an extra reply, unmatched
+    assert (pairing.late, pairing.unmatched) == (1, 1)
+    pairing.record_late()
+    assert pairing.late == 2
+
+
 def test_recorded_pairs_and_capacities() -> None:
     pairing = ReplyPairing(0.1, pending_capacity=3, sample_capacity=2)
     pairing.record(0.5)

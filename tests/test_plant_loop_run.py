@@ -18,6 +18,7 @@ from mreseat_core.errors import SimulationError
 
 RATE_HZ = 1024.0
 DT = 1 / 1024
+WATCHDOG_S = 1 / 256  # the node's is 5 ms; this one is exact in binary
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,8 @@ class Settings:
     floor_buffer_s: float = 60.0
     pairing_horizon_s: float = 0.1
     monitor_command: bool = True
+    silence_periods: int = 20
+    fault_timeout_s: float = 0.5
 
 
 class FakeClock:
@@ -67,11 +70,13 @@ class Rig:
         self.stepper = stepper or RecordingStepper()
         self.published: list[tuple[int, int, Any]] = []
         self.finished: list[str] = []
-        self.warnings: list[str] = []
+        self.reports: list[tuple[str, str]] = []
         self.loop = PlantLoop(
             self.stepper, Settings(**settings),  # type: ignore[arg-type]
             publish=lambda outputs, k, stamp_ns: self.published.append((k, stamp_ns, outputs)),
-            on_finish=self.finished.append, warn=self.warnings.append, clock=self.clock)
+            on_finish=self.finished.append,
+            report=lambda level, message: self.reports.append((level, message)),
+            topics={"current": "/drv/current", "command": "/drv/setpoint"}, clock=self.clock)
 
     def floor(self, indices: list[int]) -> None:
         """A chunk with sample k = (k [m], 10 k [m/s], 100 k [m/s^2])."""
@@ -89,6 +94,12 @@ class Rig:
         self.loop.start()
         if not self.loop.realtime:
             self.loop.step_if_ready()  # lock-step: step 0 (the node's _start)
+
+    def wait(self, seconds: float) -> None:
+        """Run the node's watchdog every WATCHDOG_S (exact in binary) for ``seconds``."""
+        for _ in range(round(seconds / WATCHDOG_S)):
+            self.clock.t_s += WATCHDOG_S
+            self.loop.watchdog(lambda: True)
 
     @property
     def currents(self) -> list[float]:
@@ -177,22 +188,102 @@ def test_lockstep_waits_for_a_floor_sample_that_comes_after_the_reply() -> None:
     assert rig.currents == [0.0, 0.5]
 
 
-def test_lockstep_a_reply_later_than_the_timeout_holds_the_current() -> None:
+def test_lockstep_a_missing_measured_current_names_the_coil_driver_and_the_step() -> None:
+    """The command for step 1's state came, its measured current did not: after exactly
+    command_timeout_s the run ends naming the driver; the late reply is discarded."""
     rig = Rig(command_timeout_s=2.0, initial_current_a=0.25)
+    rig.floor([0, 1, 2, 3])
+    rig.start()
+    rig.loop.command(rig.clock.t_s)
+    rig.loop.current(0.5)  # step 0 answered: step 1 taken at 101 s
+    assert len(rig.published) == 2
+    rig.loop.command(rig.clock.t_s)  # the controller answered step 1's state
+    rig.wait(2.0)  # exactly the timeout: still waiting, not a fault
+    assert rig.clock.t_s == 103.0
+    assert rig.finished == []
+    rig.wait(WATCHDOG_S)
+    assert rig.finished == [
+        "lock-step step 1: coil_driver silent: the command for the state of step 1 came on "
+        "/drv/setpoint, no measured current on /drv/current for 2.004 s (command_timeout_s "
+        "2.0 s)"]
+    summary = rig.loop.summary()
+    assert (summary["fault_node"], summary["fault_step"], summary["fault_topic"]) == (
+        "coil_driver", 1, "/drv/current")
+    assert summary["late_commands"] == 1
+    assert summary["level"] == "error"
+    assert summary["status"] == rig.finished[0]
+    rig.loop.current(1.0)  # the late reply: discarded, never paired with a later state
+    rig.wait(WATCHDOG_S)
+    assert rig.currents == [0.25, 0.5]
+    assert len(rig.published) == 2
+    assert rig.loop.summary()["late_replies"] == 1
+    assert rig.loop.replies.matched == 1
+
+
+def test_lockstep_a_missing_command_names_the_controller() -> None:
+    rig = Rig(command_timeout_s=0.5)
+    rig.floor([0, 1, 2, 3])
+    rig.start()
+    for _ in range(2):  # steps 0 and 1 answered (command, then current)
+        rig.loop.command(rig.clock.t_s)
+        rig.loop.current(0.5)
+    assert rig.loop.k_next == 3  # step 2 published, no command for it
+    rig.wait(0.5)  # exactly the timeout: still waiting
+    assert rig.finished == []
+    rig.wait(WATCHDOG_S)
+    assert rig.finished == [
+        "lock-step step 2: controller silent: no command on /drv/setpoint for the state of "
+        "step 2 for 0.504 s (command_timeout_s 0.5 s)"]
+    assert rig.loop.fault_node == "controller"
+    assert rig.loop.fault_step == 2
+
+
+def test_lockstep_without_a_working_command_monitor_names_both() -> None:
+    """No command seen all run (monitor not remapped like the driver) or monitoring off:
+    the plant cannot tell which one is silent and says so."""
+    for monitor, how in ((True, "the monitor of /drv/setpoint received no command all run"),
+                         (False, "monitor_command is off")):
+        rig = Rig(command_timeout_s=0.5, monitor_command=monitor)
+        rig.floor([0, 1, 2])
+        rig.start()
+        rig.loop.current(0.5)
+        rig.wait(0.5 + WATCHDOG_S)
+        assert rig.finished[0].startswith(
+            "lock-step step 1: coil_driver or controller silent: no measured current on "
+            "/drv/current for the state of step 1 for 0.504 s"), rig.finished
+        assert how in rig.finished[0]
+        assert rig.loop.fault_node == "coil_driver"
+
+
+def test_lockstep_a_missing_first_command_names_the_controller() -> None:
+    rig = Rig(command_timeout_s=0.5)
+    rig.floor([0, 1])
+    rig.start()
+    rig.wait(0.5 + WATCHDOG_S)
+    assert rig.loop.fault_node == "controller"
+    assert rig.loop.fault_step == 0
+
+
+def test_lockstep_no_timeout_decision_after_the_plants_own_stall() -> None:
+    """A watchdog call 3 s after the previous one (the plant's process was stalled) decides
+    nothing; the reply received next is taken; a real silence is decided at the next call."""
+    rig = Rig(command_timeout_s=2.0)
     rig.floor([0, 1, 2])
     rig.start()
-    rig.clock.t_s += 2.0
-    rig.loop.watchdog(lambda: True)  # exactly the timeout: still waiting
-    assert len(rig.published) == 1
-    rig.clock.t_s += 0.5
     rig.loop.watchdog(lambda: True)
-    assert rig.loop.late_commands == 1
-    assert rig.currents == [0.25, 0.25]  # step 1 with the held current
-    assert rig.warnings == [
-        "no coil/current reply within 2.0 s at step 1; holding 0.25 A (1 late)"]
-    rig.loop.current(1.0)  # the late reply: taken as the reply to step 1
-    assert rig.currents == [0.25, 0.25, 1.0]
-    assert rig.loop.summary()["late_commands"] == 1
+    rig.clock.t_s += 3.0
+    rig.loop.watchdog(lambda: True)
+    assert rig.finished == []
+    rig.loop.current(0.5)  # queued during the stall
+    assert len(rig.published) == 2
+    rig.clock.t_s += 0.005
+    rig.loop.watchdog(lambda: True)
+    rig.clock.t_s += 2.0
+    rig.loop.watchdog(lambda: True)  # 2.0 s after the previous call: a stall again
+    assert rig.finished == []
+    rig.clock.t_s += 0.005
+    rig.loop.watchdog(lambda: True)
+    assert rig.loop.fault_step == 1
 
 
 def test_lockstep_ends_after_the_reply_to_the_last_state_of_the_record() -> None:
@@ -234,12 +325,18 @@ def test_a_silent_floor_stream_ends_the_run() -> None:
     rig.floor([0])  # the stream's last message, at 100 s
     rig.start()
     rig.loop.current(0.5)
-    rig.clock.t_s = 110.0
-    rig.loop.watchdog(lambda: True)
+
+    def watch_until(t_s: float) -> None:  # the node's 5 ms watchdog
+        while rig.clock.t_s < t_s:
+            rig.clock.t_s = min(t_s, rig.clock.t_s + 0.005)
+            rig.loop.watchdog(lambda: True)
+
+    watch_until(110.0)
     assert rig.finished == []
-    rig.clock.t_s = 110.5
-    rig.loop.watchdog(lambda: True)
-    assert rig.finished == ["no floor sample 1 for 10.0 s"]
+    watch_until(110.5)
+    assert rig.finished == ["excitation silent: no floor sample 1 on floor/trajectory for "
+                            "10.0 s"]
+    assert rig.loop.fault_node == "excitation"
 
 
 def realtime(floor: list[int] | None = None, **settings: Any) -> Rig:
@@ -352,9 +449,13 @@ def test_summary_of_a_lockstep_run() -> None:
     assert list(summary) == [
         "time_mode", "steps", "simulated_s", "wall_s", "replies", "unmatched_replies",
         "unmatched_commands", "awaiting_replies", "awaiting_commands", "expired_replies",
-        "expired_commands", "late_commands", "held_currents", "deadline_misses",
+        "expired_commands", "late_replies", "late_command_replies", "late_commands",
+        "commands_seen", "held_currents", "longest_gap_ticks_current",
+        "longest_gap_ticks_command", "longest_gap_ticks_floor", "silences_coil_driver",
+        "silences_controller", "silences_excitation", "deadline_misses",
         "deadline_misses_per_10000", "floor_underruns", "overflow_samples", "bad_messages",
-        "error", "latency_p50_s", "latency_p99_s", "latency_max_s"]
+        "level", "status", "error", "fault_node", "fault_step", "fault_topic",
+        "latency_p50_s", "latency_p99_s", "latency_max_s"]
     assert summary["time_mode"] == "lockstep"
     assert summary["steps"] == 2
     assert summary["simulated_s"] == 2 * DT
@@ -363,6 +464,8 @@ def test_summary_of_a_lockstep_run() -> None:
     assert summary["awaiting_replies"] == 0  # lock-step keeps no FIFO
     assert summary["bad_messages"] == 2
     assert summary["latency_max_s"] == 0.25
+    assert (summary["level"], summary["status"]) == ("warn", "2 bad message(s)")
+    assert (summary["fault_node"], summary["fault_step"]) == ("", -1)
 
 
 def test_lockstep_with_the_library_stepper_equals_stepping_it_directly() -> None:

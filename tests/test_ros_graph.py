@@ -271,32 +271,3 @@ def _group_gone(pgid: int) -> bool:
     except ProcessLookupError:
         return True
     return False
-
-
-def test_missing_replies_hold_the_last_current_and_are_counted(tmp_path: Path) -> None:
-    """A driver that never answers every 50th setpoint: the run goes on, each gap counted."""
-    import json
-
-    env = ros_env()
-    cmd_topic, cur_topic = "/lossy/setpoint_a", "/lossy/current_a"
-    driver = start([sys.executable, str(ROOT / "tests" / "standin_coil_driver.py"),
-                    "--command-topic", cmd_topic, "--current-topic", cur_topic,
-                    "--drop-every", "50"], env)
-    try:
-        result, err = launch("hil.launch.yaml", {
-            "driver_command_topic": cmd_topic, "driver_current_topic": cur_topic,
-            "time_mode": "lockstep", "controller": "skyhook", "duration_s": 0.5,
-            "command_timeout_s": 0.05, "bag_dir": tmp_path, "bag_name": "lossy",
-            "summary_path": tmp_path / "s.json",
-        }, env)
-    finally:
-        driver_out = stop(driver)
-    assert result["returncode"] == 0, err[-3000:] + driver_out[-2000:]
-    summary = json.loads((tmp_path / "s.json").read_text())
-    assert summary["steps"] == 500
-    assert summary["late_commands"] == 10  # replies 50, 100, ..., 500 never came
-    rec = read_recording(tmp_path / "lossy", command_topic=cmd_topic, current_topic=cur_topic)
-    assert rec.command_current_a.size == 500
-    assert rec.measured_current_a.size == 490
-    # after a missing reply (to command 49, 0-based) step 50 ran with step 49's current
-    np.testing.assert_array_equal(rec.coil_current_a[50], rec.coil_current_a[49])

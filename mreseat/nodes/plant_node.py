@@ -17,12 +17,12 @@ Time modes (``time_mode``; the rules are :mod:`mreseat.plant_loop.loop`'s):
     Simulated time. Step 0 is published once everything is connected; step ``k`` is taken
     when the reply (one ``coil/current`` message) to step ``k-1``'s state arrived, exactly the
     loop of the offline :func:`mreseat_plant.simulation.run.simulate`, so a run is
-    deterministic and equal to it. No reply within ``command_timeout_s`` (wall) is a
-    defined case: the last current is held, the step taken and ``late_commands`` counted.
-    ``coil/current`` carries no sequence number (a plain ``std_msgs/Float64``, what a real
-    driver publishes), so the next reply is taken as the reply to the newest state: a
-    reply that was lost costs one held step; one that was merely later than the timeout
-    would shift the pairing by a step, hence a timeout far above the loop's round trip.
+    deterministic and equal to it. No reply within ``command_timeout_s`` (wall, default
+    2 s) is a fault: the run ends with exit status 1 and an error (log, ``/diagnostics``
+    ERROR, the summary's ``error`` / ``fault_node`` / ``fault_step``) naming the silent
+    node and the step: the controller when no command for that state came on the
+    monitored ``coil/current_cmd`` (``monitor_command``), else the coil driver. A reply
+    after that is discarded (``late_replies``), never paired with a later state.
 ``realtime``
     Wall clock at ``rate_hz``: every tick takes the steps that are due (catching up after a
     late tick, counted in ``deadline_misses``) with the latest received current (held when
@@ -32,6 +32,12 @@ Time modes (``time_mode``; the rules are :mod:`mreseat.plant_loop.loop`'s):
     topic, as the coil driver does, with ``monitor_command``), and the *round trip* to the
     measured ``coil/current``, each reply paired with the oldest unanswered state within
     ``pairing_horizon_s`` (:class:`~mreseat.plant_loop.reply_pairing.ReplyPairing`).
+    A measured current, a command (once one was seen) or a floor sample missing for
+    ``silence_periods`` ticks in a row makes its node silent
+    (:class:`~mreseat.plant_loop.silence.SilenceWatch`): logged, counted and published at
+    once as ERROR in ``/diagnostics`` with the resolved topic and the time since its last
+    message; a silence lasting ``fault_timeout_s`` ends the run with exit status 1 naming
+    the node (the launcher then stops the graph: the controller and driver go to 0 A).
     The ticks come from a pacing thread sleeping to absolute deadlines
     (``realtime_pacing: thread``), an executor timer (``timer``) or, with ``busy``, from the
     executor's own loop polled without sleeping
@@ -62,6 +68,7 @@ from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
 from mreseat.plant_loop.loop import PlantLoop
+from mreseat.plant_loop.silence import FAULT_TIMEOUT_S, SILENCE_PERIODS
 from mreseat.runtime.graph_node import GraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
@@ -129,7 +136,8 @@ class PlantNodeParameters:
     initial_state: str = param("floor", "Initial state: floor (rigid start) or rest (zeros)")
     initial_current_a: float = param(0.0, "Coil current at t = 0 [A]", low=0.0, high=2.0)
     command_timeout_s: float = param(
-        2.0, "Lock-step: wall time to wait for a reply before holding the last current [s]",
+        2.0, "Lock-step: wall time to wait for the reply to a state; then the run ends with "
+        "an error naming the silent node and the step [s]",
         low=1e-4, high=3600.0,
     )
     startup_timeout_s: float = param(
@@ -163,7 +171,21 @@ class PlantNodeParameters:
     )
     monitor_command: bool = param(
         True,
-        "Real time: also read coil/current_cmd to measure the sensor-to-command latency",
+        "Also read coil/current_cmd (remapped like the driver's): real time, the "
+        "sensor-to-command latency and the controller's silence; lock-step, whether a "
+        "missing reply is the controller's or the coil driver's",
+    )
+    silence_periods: int = param(
+        SILENCE_PERIODS,
+        "Real time: ticks in a row without a measured current, command or floor sample that "
+        "make its node silent (ERROR in /diagnostics)",
+        low=1, high=100000,
+    )
+    fault_timeout_s: float = param(
+        FAULT_TIMEOUT_S,
+        "Real time: a silence lasting this long [s] ends the run with an error naming the "
+        "node",
+        low=1e-3, high=3600.0,
     )
     publish_clock: bool = param(True, "Publish /clock in lock-step mode")
     clock_period_steps: int = param(
@@ -272,9 +294,6 @@ class PlantNode(GraphNode):
         self.stepper.reset()
         names = self.stepper.plant.dof_names
         self._joints = (names.index("seat"), names.index("connector"), names.index("head"))
-        self.loop = PlantLoop(self.stepper, p, publish=self._publish_step,
-                              on_finish=self._on_finish, warn=self._warn_late)
-        self._pacer = self.loop.pacer
         self._clock_period_steps = p.clock_period_steps
 
         self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
@@ -296,9 +315,16 @@ class PlantNode(GraphNode):
             raw=True)
         self._current_sub = self.create_subscription(
             Float64, COIL_CURRENT.name, self._on_current, qos_profile(COIL_CURRENT), raw=True)
-        if self.loop.monitor_command:
-            self.create_subscription(Float64, COIL_CURRENT_CMD.name, self._on_command,
-                                     qos_profile(COIL_CURRENT_CMD), raw=True)
+        topics = {"current": self._current_sub.topic_name,
+                  "floor": self._floor_sub.topic_name}
+        if p.monitor_command:
+            command_sub = self.create_subscription(
+                Float64, COIL_CURRENT_CMD.name, self._on_command, qos_profile(COIL_CURRENT_CMD),
+                raw=True)
+            topics["command"] = command_sub.topic_name
+        self.loop = PlantLoop(self.stepper, p, publish=self._publish_step,
+                              on_finish=self._on_finish, report=self._report, topics=topics)
+        self._pacer = self.loop.pacer
         self._wall = RosClock(clock_type=ClockType.STEADY_TIME)
         self._watchdog = self.create_timer(0.005, self._on_watchdog, clock=self._wall)  # [s]
         self._tick_timer: Timer | None = None
@@ -339,10 +365,10 @@ class PlantNode(GraphNode):
             self.loop.current(value)
 
     def _on_command(self, data: bytes) -> None:
-        """Real time: a command was delivered; time it against the oldest unanswered state."""
+        """A command was delivered (real time: timed against the oldest unanswered state)."""
         now_s = time.monotonic()  # the delivery, not the end of a wait for the lock
         with self._lock:
-            self.loop.commands.answer(now_s)
+            self.loop.command(now_s)
 
     # ------------------------------------------------------------------ stepping
     def _connected(self) -> bool:
@@ -367,8 +393,15 @@ class PlantNode(GraphNode):
             if self.loop.watchdog(self._connected):
                 self._start()
 
-    def _warn_late(self, message: str) -> None:
-        self.get_logger().warning(message, throttle_duration_sec=1.0)
+    def _report(self, level: str, message: str) -> None:
+        """An input went silent (``"error"``) or resumed: log it, publish ``/diagnostics``
+        now (not at the next period)."""
+        # one call site per severity (rclpy refuses a call site that changes severity)
+        if level == "error":
+            self.get_logger().error(message)
+        else:
+            self.get_logger().info(message)
+        self.publish_diagnostics()
 
     def _start(self) -> None:
         p = self.params
@@ -454,9 +487,19 @@ class PlantNode(GraphNode):
         if self._pacing_thread is not None:
             self._pacing_thread.join(timeout=1.0)
 
+    @property
+    def failed(self) -> str:
+        """Why the run failed (``""`` if it did not): the single-process launcher's exit
+        code."""
+        return self.loop.error
+
     def summary(self, last: int | None = None) -> dict[str, float | int | str]:
         """Counters of the run (also the ``/diagnostics`` values, over the ``last`` samples)."""
         return self.loop.summary(bad_messages=self.bad_messages, last=last)
+
+    def diagnostic_status(self) -> tuple[str, str]:
+        """OK / WARN / ERROR of the run (:func:`mreseat.plant_loop.health.plant_status`)."""
+        return self.loop.status(self.bad_messages)
 
     def diagnostic_values(self) -> dict[str, float | int | str]:
         return {**super().diagnostic_values(), **self.summary(last=2000)}

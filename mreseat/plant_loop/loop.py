@@ -2,42 +2,55 @@
 
 :class:`PlantLoop` holds everything the plant node decides, with no ROS in it: the node
 feeds it the parsed messages and the timer and pacing events, and it calls back to publish
-a step's outputs and to end the run. Every call is made with the node's lock held (the
-callbacks and a pacing thread share the state).
+a step's outputs, to report a fault and to end the run. Every call is made with the node's
+lock held (the callbacks and a pacing thread share the state).
 
 ``lockstep``
     Step 0 is taken once the run starts; step ``k`` once the reply (one measured current)
     to step ``k-1``'s state arrived and floor sample ``k`` is buffered: the loop of the
-    offline :func:`mreseat_plant.simulation.run.simulate`. No reply within
-    ``command_timeout_s`` is a defined case: the last current is held, the step taken and
-    ``late_commands`` counted. The reply carries no sequence number, so the next reply is
-    taken as the reply to the newest state; a second reply to one state only updates the
-    held current (``unmatched_replies``).
+    offline :func:`mreseat_plant.simulation.run.simulate`. A missing reply is a fault: no
+    reply within ``command_timeout_s`` (wall) ends the run with an error naming the silent
+    node and the step: the controller when no command for that state was seen on the
+    monitored ``coil/current_cmd`` (``monitor_command``), else the coil driver. A reply
+    that comes after that is discarded and counted (``late_replies``), never paired with a
+    later state. The run so ends at most ``command_timeout_s`` (+ one watchdog period, 5 ms)
+    after the last reply; the node then stops (fail-safe, linger, drain). A watchdog call
+    that comes more than :data:`OWN_STALL_S` after the previous one (the plant's own
+    process was stalled) decides nothing: the replies queued meanwhile are taken first.
 ``realtime``
     Each :meth:`PlantLoop.tick` takes every step due by the wall clock
     (:class:`~mreseat.plant_loop.pacer.Pacer`) with the latest received current (held when
-    none arrived since the last step: ``held_currents``) and the floor sample of the step
-    (the last one again when it has not arrived: ``floor_underruns``). Commands and
-    measured currents are paired with the states by
-    :class:`~mreseat.plant_loop.reply_pairing.ReplyPairing`.
+    none arrived since the last step: ``held_currents``, no alarm: healthy runs hold often)
+    and the floor sample of the step (the last one again when it has not arrived:
+    ``floor_underruns``). Commands and measured currents are paired with the states by
+    :class:`~mreseat.plant_loop.reply_pairing.ReplyPairing` (a reply after its state's
+    ``pairing_horizon_s`` is discarded and counted in ``late_replies``). Each input is a
+    :class:`~mreseat.plant_loop.silence.SilenceWatch`: ``silence_periods`` ticks in a row
+    without a measured current (coil driver), a command (controller, once one was seen) or
+    a floor sample (excitation) make it silent: reported at once (``report("error", ...)``,
+    ERROR in ``/diagnostics``, counted); when it resumes it is reported again (the level
+    stays WARN for the rest of the run). A silence that lasts ``fault_timeout_s`` ends the
+    run with an error naming the node.
 
 The run ends once ``duration_s`` (or the floor record) is used up: in lock-step after the
 reply to the last state, in real time when the step after the last falls due. It fails when
 the graph does not connect within ``startup_timeout_s``, when the floor stream is silent for
-``floor_timeout_s`` with the next sample missing, or when a step fails.
+``floor_timeout_s`` with the next sample missing, on a fault above, or when a step fails.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from mreseat.plant_loop.floor_buffer import FloorBuffer
+from mreseat.plant_loop.health import plant_status
 from mreseat.plant_loop.pacer import Pacer
 from mreseat.plant_loop.reply_pairing import ReplyPairing
+from mreseat.plant_loop.silence import SilenceWatch
 from mreseat.plant_loop.stats import percentiles
 from mreseat_core.errors import MreseatError
 from mreseat_core.modes import TimeMode
@@ -46,10 +59,23 @@ if TYPE_CHECKING:
     from mreseat_plant.excitation.profiles import FloorSample
     from mreseat_plant.simulation.stepper import PlantStepper, StepOutputs
 
-__all__ = ["PlantLoop", "PlantLoopSettings", "PublishStep"]
+__all__ = ["OWN_STALL_S", "PlantLoop", "PlantLoopSettings", "PublishStep", "Report"]
 
 PublishStep = Callable[["StepOutputs", int, int], None]
 """Publishes one step: ``(outputs, k, stamp_ns)``."""
+
+Report = Callable[[str, str], None]
+"""Receives ``(level, message)`` of an event to log and publish at once: ``"error"`` when an
+input goes silent, ``"info"`` when it resumes."""
+
+OWN_STALL_S = 0.1
+"""A watchdog call more than this long [s] after the previous one (the plant's own process
+was stalled, e.g. descheduled on a loaded VM; the watchdog runs every 5 ms) takes no
+lock-step timeout decision: the replies that arrived meanwhile are received first."""
+
+DEFAULT_TOPICS = {"current": "coil/current", "command": "coil/current_cmd",
+                  "floor": "floor/trajectory"}
+"""The plant's input topics before remapping (the node passes the resolved names)."""
 
 
 class PlantLoopSettings(Protocol):
@@ -78,6 +104,10 @@ class PlantLoopSettings(Protocol):
     def pairing_horizon_s(self) -> float: ...
     @property
     def monitor_command(self) -> bool: ...
+    @property
+    def silence_periods(self) -> int: ...
+    @property
+    def fault_timeout_s(self) -> float: ...
 
 
 class PlantLoop:
@@ -88,20 +118,23 @@ class PlantLoop:
     stepper : PlantStepper
         The plant, reset.
     settings : PlantLoopSettings
-        Rate, time mode, duration and timeouts.
+        Rate, time mode, duration, timeouts and the silence rule.
     publish : callable
         Called with ``(outputs, k, stamp_ns)`` after step ``k`` [ns: ``k / rate_hz``].
     on_finish : callable
         Called once when the run ends, with ``""`` or the reason it failed.
-    warn : callable
-        Receives the warning of a lock-step reply that did not come in time.
+    report : callable
+        Receives ``(level, message)`` when a real-time input goes silent or resumes.
+    topics : mapping, optional
+        The resolved names of the ``"current"``, ``"command"`` and ``"floor"`` inputs (used
+        in the messages; default the names before remapping).
     clock : callable, optional
         Wall clock [s] (default ``time.monotonic``).
     """
 
     def __init__(self, stepper: PlantStepper, settings: PlantLoopSettings, *,
-                 publish: PublishStep, on_finish: Callable[[str], None],
-                 warn: Callable[[str], None],
+                 publish: PublishStep, on_finish: Callable[[str], None], report: Report,
+                 topics: Mapping[str, str] | None = None,
                  clock: Callable[[], float] = time.monotonic) -> None:
         from mreseat_plant.excitation.profiles import FloorSample
 
@@ -110,7 +143,8 @@ class PlantLoop:
         self.stepper = stepper
         self.rate_hz = s.rate_hz
         self.realtime = s.time_mode == "realtime"
-        self.monitor_command = self.realtime and s.monitor_command
+        self.monitor_command = s.monitor_command
+        self.topics = {**DEFAULT_TOPICS, **(topics or {})}
         self.max_steps = round(s.duration_s * s.rate_hz) if s.duration_s > 0.0 else None
         self.floor = FloorBuffer(s.rate_hz, s.floor_buffer_s, clock=clock)
         self.replies = ReplyPairing(s.pairing_horizon_s)
@@ -118,6 +152,11 @@ class PlantLoop:
         self.commands = ReplyPairing(s.pairing_horizon_s)
         """The controller's commands (``coil/current_cmd``, real time): sensor-to-command."""
         self.pacer = Pacer(s.rate_hz)
+        periods = s.silence_periods
+        self.watch_current = SilenceWatch("coil_driver", self.topics["current"], periods)
+        self.watch_command = SilenceWatch("controller", self.topics["command"], periods)
+        self.watch_floor = SilenceWatch("excitation", self.topics["floor"], periods,
+                                        missing="no floor sample for the step")
         self.k_next = 0
         """Index of the next step (also the number of steps taken)."""
         self.current_a = s.initial_current_a
@@ -127,27 +166,49 @@ class PlantLoop:
         self.started = False
         self.finished = False
         self.error = ""
+        self.fault_node = ""
+        """The node named by a fault (``coil_driver``, ``controller``, ``excitation``)."""
+        self.fault_step: int | None = None
+        """Lock-step: the step whose state got no reply; real time: the step at the end."""
+        self.fault_topic = ""
         self.steps = 0
+        self.commands_seen = 0
+        """Commands received on the monitored ``coil/current_cmd``."""
         self.late_commands = 0
+        """Lock-step states whose reply did not come within ``command_timeout_s`` (the first
+        ends the run)."""
         self.held_currents = 0
         self._sample_cls: type[FloorSample] = FloorSample
         self._publish = publish
         self._on_finish = on_finish
-        self._warn = warn
+        self._report = report
         self._clock = clock
         self._fresh_current = False
         self._sent_s = 0.0
         self._created_s = clock()
+        self._last_watchdog_s: float | None = None
         self._connected_s: float | None = None
+
+    @property
+    def watches(self) -> tuple[SilenceWatch, SilenceWatch, SilenceWatch]:
+        """The real-time inputs in the order a fault names them: controller first (a silent
+        controller also silences a driver that answers each command), coil driver,
+        excitation."""
+        return (self.watch_command, self.watch_current, self.watch_floor)
 
     # ------------------------------------------------------------------ inputs
     def current(self, value_a: float) -> None:
         """A measured current arrived: hold it; lock-step: take the next step."""
         now = self._clock()
+        if self.finished:
+            if self.late_commands:
+                self.replies.record_late()  # lock-step: its state timed out, the run ended
+            return
         self.current_a = value_a
         self._fresh_current = True
         if self.realtime:
             self.replies.answer(now)
+            self.watch_current.arrived(now)
             return
         if self.awaiting:
             self.replies.record(now - self._sent_s)
@@ -155,6 +216,17 @@ class PlantLoop:
             self.step_if_ready()
         else:
             self.replies.record_unmatched()
+
+    def command(self, now_s: float) -> None:
+        """A command on the monitored ``coil/current_cmd`` was delivered at ``now_s`` [s]:
+        real time: time it against the oldest unanswered state; lock-step: count it (the
+        command for state ``k`` is the ``k+1``-th)."""
+        if self.finished:
+            return
+        self.commands_seen += 1
+        if self.realtime:
+            self.commands.answer(now_s)
+            self.watch_command.arrived(now_s)
 
     def watchdog(self, connected: Callable[[], bool]) -> bool:
         """The periodic check: start-up, lock-step reply timeout, floor starvation.
@@ -167,6 +239,7 @@ class PlantLoop:
             return False
         s = self.settings
         now = self._clock()
+        previous, self._last_watchdog_s = self._last_watchdog_s, now
         if not self.started:
             if self._connected_s is None:
                 if connected():
@@ -175,16 +248,44 @@ class PlantLoop:
                     self.finish(f"graph not connected after {s.startup_timeout_s} s")
                 return False
             return now - self._connected_s >= s.startup_settle_s
+        if previous is not None and now - previous > OWN_STALL_S:
+            return False  # the plant itself stalled: receive what is queued first
         if not self.realtime and self.awaiting and now - self._sent_s > s.command_timeout_s:
-            # Defined case: hold the last current, count it, go on.
-            self.late_commands += 1
-            self.awaiting = False
-            self._warn(f"no coil/current reply within {s.command_timeout_s} s at step "
-                       f"{self.k_next}; holding {self.current_a} A ({self.late_commands} late)")
-            self.step_if_ready()
+            self._reply_timed_out(now)
+            return False
         if self.floor.starving(self.k_next, now, s.floor_timeout_s):
-            self.finish(f"no floor sample {self.k_next} for {s.floor_timeout_s} s")
+            self._fault("excitation", self.k_next, self.topics["floor"],
+                        f"excitation silent: no floor sample {self.k_next} on "
+                        f"{self.topics['floor']} for {s.floor_timeout_s} s")
         return False
+
+    def _reply_timed_out(self, now_s: float) -> None:
+        """Lock-step: the reply to the newest state did not come: a fault naming the node."""
+        k = self.k_next - 1  # the step whose state is unanswered
+        waited = (f"{now_s - self._sent_s:.3f} s (command_timeout_s "
+                  f"{self.settings.command_timeout_s} s)")
+        self.late_commands += 1
+        command_topic, current_topic = self.topics["command"], self.topics["current"]
+        if self.monitor_command and self.commands_seen > k:
+            node, topic = "coil_driver", current_topic
+            why = (f"coil_driver silent: the command for the state of step {k} came on "
+                   f"{command_topic}, no measured current on {current_topic} for {waited}")
+        elif self.monitor_command and (self.commands_seen > 0 or k == 0):
+            node, topic = "controller", command_topic
+            why = (f"controller silent: no command on {command_topic} for the state of step "
+                   f"{k} for {waited}")
+        else:
+            node, topic = "coil_driver", current_topic
+            how = ("monitor_command is off" if not self.monitor_command else
+                   f"the monitor of {command_topic} received no command all run: is it "
+                   "remapped like the driver's?")
+            why = (f"coil_driver or controller silent: no measured current on "
+                   f"{current_topic} for the state of step {k} for {waited} ({how})")
+        self._fault(node, k, topic, f"lock-step step {k}: {why}")
+
+    def _fault(self, node: str, step: int, topic: str, error: str) -> None:
+        self.fault_node, self.fault_step, self.fault_topic = node, step, topic
+        self.finish(error)
 
     # ------------------------------------------------------------------ stepping
     def start(self) -> None:
@@ -212,12 +313,14 @@ class PlantLoop:
         self._step(self._sample_cls(self.k_next / self.rate_hz, *raw))
 
     def tick(self) -> None:
-        """Real time: take every step due by the wall clock (catch up, count misses)."""
+        """Real time: take every step due by the wall clock (catch up, count misses), then
+        judge the inputs' silence."""
         if self.finished:
             return
         now = self._clock()
         pacer, floor = self.pacer, self.floor
         due = pacer.due(now)
+        k_first, underruns = self.k_next, floor.underruns
         while self.k_next < due and not self.finished:
             if self.finished_stepping():
                 self.finish("")
@@ -233,6 +336,39 @@ class PlantLoop:
             sample = self._sample_cls(k / self.rate_hz, *raw)
             self.awaiting = False
             self._step(sample)
+        if self.k_next > k_first and not self.finished:
+            self._judge_silence(now, floor.underruns == underruns)
+
+    def _judge_silence(self, now_s: float, floor_delivered: bool) -> None:
+        """After a tick that took steps: update each input's watch, report changes, end the
+        run on a silence that lasted ``fault_timeout_s``."""
+        command = self.watch_command
+        self.watch_floor.last_message_s = self.floor.last_arrival_s
+        judged = [(self.watch_current, None), (self.watch_floor, floor_delivered)]
+        if self.monitor_command and command.last_message_s is not None:
+            judged.insert(0, (command, None))  # judged once a command was seen
+        for watch, delivered in judged:
+            was_silent = watch.silent
+            if watch.ticked(now_s, delivered):
+                self._report("error", f"{self._describe(watch, now_s)} at step "
+                                      f"{self.k_next - 1}")
+            elif was_silent and not watch.silent:
+                self._report("info", f"{watch.node} resumed on {watch.topic} at step "
+                                     f"{self.k_next - 1}")
+        timeout_s = self.settings.fault_timeout_s
+        for watch in self.watches:
+            if watch.silent and watch.silent_for_s(now_s) >= timeout_s:
+                k = self.k_next - 1
+                self._fault(watch.node, k, watch.topic,
+                            f"real time step {k}: {self._describe(watch, now_s)}, longer "
+                            f"than fault_timeout_s ({timeout_s} s)")
+                return
+
+    def _describe(self, watch: SilenceWatch, now_s: float) -> str:
+        text = watch.describe(now_s)
+        if watch is self.watch_current and self.watch_command.silent:
+            text += " (the controller is silent too)"
+        return text
 
     def _step(self, sample: FloorSample) -> None:
         k = self.k_next
@@ -268,6 +404,17 @@ class PlantLoop:
         self.error = error
         self._on_finish(error)
 
+    def status(self, bad_messages: int = 0) -> tuple[str, str]:
+        """``(level, message)`` of ``/diagnostics``
+        (:func:`~mreseat.plant_loop.health.plant_status`)."""
+        now = self._clock()
+        silent = [self._describe(w, now) for w in self.watches if w.silent]
+        return plant_status(
+            fault=self.error, silent=[] if self.finished else silent,
+            silences=sum(w.events for w in self.watches), bad_messages=bad_messages,
+            late_replies=self.replies.late + self.commands.late,
+            deadline_misses=self.pacer.deadline_misses, steps=self.steps)
+
     def latency_stats(self, last: int | None = None) -> dict[str, float]:
         """p50/p99/max [s] of the state -> current round trip (``latency_*``) and, in real
         time, of sensor-to-command (``command_latency_*``); NaN before any sample.
@@ -276,7 +423,7 @@ class PlantLoop:
         whole run the step lateness p99/max are added.
         """
         stats = percentiles("latency", self.replies.latencies_s, last)
-        if self.monitor_command:
+        if self.monitor_command and self.realtime:
             stats.update(percentiles("command_latency", self.commands.latencies_s, last))
         lateness = self.pacer.lateness_s
         if lateness and last is None:
@@ -292,6 +439,9 @@ class PlantLoop:
         wall_s = self._clock() - self.pacer.t0_s if self.started else 0.0
         replies, commands = self.replies, self.commands
         misses = self.pacer.deadline_misses
+        level, message = self.status(bad_messages)
+        watches = {"current": self.watch_current, "command": self.watch_command,
+                   "floor": self.watch_floor}
         return {
             "time_mode": self.settings.time_mode,
             "steps": self.steps,
@@ -305,13 +455,23 @@ class PlantLoop:
             "awaiting_commands": len(commands.pending),
             "expired_replies": replies.expired,
             "expired_commands": commands.expired,
+            "late_replies": replies.late,
+            "late_command_replies": commands.late,
             "late_commands": self.late_commands,
+            "commands_seen": self.commands_seen,
             "held_currents": self.held_currents,
+            **{f"longest_gap_ticks_{n}": w.longest_gap_ticks for n, w in watches.items()},
+            **{f"silences_{w.node}": w.events for w in watches.values()},
             "deadline_misses": misses,
             "deadline_misses_per_10000": 1e4 * misses / self.steps if self.steps else 0.0,
             "floor_underruns": self.floor.underruns,
             "overflow_samples": self.floor.overflow_samples,
             "bad_messages": bad_messages,
+            "level": level,
+            "status": message,
             "error": self.error,
+            "fault_node": self.fault_node,
+            "fault_step": -1 if self.fault_step is None else self.fault_step,
+            "fault_topic": self.fault_topic,
             **self.latency_stats(last),
         }

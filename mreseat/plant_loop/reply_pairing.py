@@ -17,7 +17,9 @@ class ReplyPairing:
     longer than ``horizon_s`` (one the controller never got, e.g. after a stall longer than
     the topic's history) is dropped from the pairing and counted in :attr:`expired`;
     otherwise every later reply would be paired with a state that many steps older. A reply
-    with no state awaiting it counts in :attr:`unmatched`.
+    with no state awaiting it is *late* (:attr:`late`: discarded, the reply to a state that
+    timed out) when a state expired less than ``horizon_s`` before it, else it counts in
+    :attr:`unmatched`; either way it is never paired with a later state.
 
     In lock-step the plant itself knows which state a reply answers (the newest, the only
     one it waits for) and records it with :meth:`record` / :meth:`record_unmatched`.
@@ -42,6 +44,9 @@ class ReplyPairing:
         self.matched = 0
         self.unmatched = 0
         self.expired = 0
+        self.late = 0
+        self._expired_at_s = -float("inf")
+        """Wall time [s] at which the newest expired state timed out (publish + horizon)."""
 
     def sent(self, sent_s: float) -> None:
         """A state was published at ``sent_s`` [s] and awaits its reply."""
@@ -52,11 +57,13 @@ class ReplyPairing:
         pending = self.pending
         before_s = now_s - self.horizon_s
         while pending and pending[0] < before_s:
-            pending.popleft()
+            self._expired_at_s = pending.popleft() + self.horizon_s
             self.expired += 1
         if pending:
             self.latencies_s.append(now_s - pending.popleft())
             self.matched += 1
+        elif now_s - self._expired_at_s <= self.horizon_s:
+            self.late += 1
         else:
             self.unmatched += 1
 
@@ -68,3 +75,7 @@ class ReplyPairing:
     def record_unmatched(self) -> None:
         """A reply the caller found no state for (e.g. a second reply to one state)."""
         self.unmatched += 1
+
+    def record_late(self) -> None:
+        """A reply the caller discarded: its state had timed out."""
+        self.late += 1
