@@ -196,7 +196,8 @@ COIL_CURRENT_CMD = TopicSpec(
     name="coil/current_cmd",
     msg_type="std_msgs/msg/Float64",
     qos=_LOOP_QOS,
-    units="A (0..2 A; out-of-range commands are clamped by the driver and counted)",
+    units=("A (0..2 A; a non-finite or out-of-range command is rejected by the driver, "
+           "counted and not obeyed)"),
     frame_id="",
     rate="one per suspension/state message",
     publisher="controller",
