@@ -7,11 +7,16 @@ remapped), and this process commands it at 1 kHz and listens to its measured cur
 1. **command loss -> 0 A**, ``--n`` injected losses (default 100) for each coil model
    (ideal; lag with the default 200 A/s slew): commands of ``--current-a`` (1 A) for
    ``--on-s`` (0.15 s), then none; the time from the *last command published* to the first
-   0 A measured current *received* (both on this process's monotonic clock, so two DDS hops
-   are in it), p50 / p99 / max. Target: p99 <= ``command_timeout_s`` (20 ms) + the ramp,
-   the ramp being its time at the slew limit rounded up to whole periods plus one period
-   (the driver's documented bound, ``mreseat.nodes.coil_driver_node``): 21 ms ideal, 26 ms
-   lag from 1 A. Every loss must also count as one ``watchdog_trips`` in ``/diagnostics``.
+   0 A measured current *published by the driver* (its DDS source timestamp; both ends on
+   the host's CLOCK_REALTIME, so the command's hop to the driver is in it, the way back
+   and this process's own reception are not), p50 / p99 / max. Target: p99 <=
+   ``command_timeout_s`` (20 ms) + the ramp, the ramp being its time at the slew limit
+   rounded up to whole periods plus one period (the driver's documented bound,
+   ``mreseat.nodes.coil_driver_node``): 21 ms ideal, 26 ms lag from 1 A. The same to the
+   0 A *received* here (the way back included) is printed beside it, without a target.
+   Every loss must count as one ``watchdog_trips`` in ``/diagnostics``; a pause of this
+   process's own 1 kHz sending longer than ``timeout - 2 ms`` (it was not scheduled) may
+   rightly trip once more, so the target is ``n`` to ``n +`` those pauses (printed).
 2. **SIGINT -> 0 A**, ``--stops`` driver processes (default 10, lag model) each stopped by
    SIGINT while commanded at 1 A: the time from the signal to the first 0 A received, p50 /
    max; target max <= 50 ms (issue 11's Ctrl-C target for the whole graph). And the last
@@ -82,7 +87,7 @@ class Probe:
     def __init__(self, domain: int) -> None:
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.experimental import EventsExecutor
+        from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import QoSProfile, ReliabilityPolicy
         from std_msgs.msg import Float64
 
@@ -90,16 +95,26 @@ class Probe:
         rclpy.init(context=self.ctx, domain_id=domain)
         self.node = rclpy.create_node("bench_failsafe", context=self.ctx)
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-        self.executor = EventsExecutor(context=self.ctx)
+        # the SingleThreadedExecutor: the EventsExecutor does not pass the message info (the
+        # source timestamp) to a callback here
+        self.executor = SingleThreadedExecutor(context=self.ctx)
         self.executor.add_node(self.node)
         self.pub = self.node.create_publisher(Float64, CMD_TOPIC, qos)
         self.msg_type = Float64
         self.currents: list[tuple[float, float]] = []
+        """``(monotonic receipt time [s], current [A])``"""
+        self.sources_ns: list[int] = []
+        """The driver's publish times (DDS source timestamps, CLOCK_REALTIME) [ns]."""
         self.diag: dict[str, str] = {}
-        self.node.create_subscription(
-            Float64, CUR_TOPIC, lambda m: self.currents.append((time.monotonic(), m.data)), qos)
+        self.node.create_subscription(Float64, CUR_TOPIC, self._on_current, qos)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 10)
         self.last_sent_s = math.nan
+        self.last_sent_ns = 0
+        self.sender_gaps = 0
+
+    def _on_current(self, msg: Any, info: Any) -> None:
+        self.currents.append((time.monotonic(), msg.data))
+        self.sources_ns.append(int(info["source_timestamp"]))
 
     def _on_diag(self, msg: Any) -> None:
         for s in msg.status:
@@ -109,11 +124,14 @@ class Probe:
     def spin(self, duration_s: float, command_a: float | None = None) -> None:
         msg = None if command_a is None else self.msg_type(data=command_a)
         now = time.monotonic()
-        end, next_s = now + duration_s, now
+        end, next_s, previous = now + duration_s, now, math.nan
         while (now := time.monotonic()) < end:
             if msg is not None and now >= next_s:
                 self.pub.publish(msg)
-                self.last_sent_s = now
+                self.last_sent_ns = time.time_ns()
+                if now - previous > TIMEOUT_S - 0.002:
+                    self.sender_gaps += 1
+                previous = self.last_sent_s = now
                 next_s = max(next_s + DT_S, now)
             self.executor.spin_once(timeout_sec=min(max(next_s - now, 0.0), 0.0005))
 
@@ -155,12 +173,14 @@ def _losses(model: str, n: int, current_a: float, on_s: float) -> dict[str, Any]
     driver = _driver(domain, model)
     probe = Probe(domain)
     times: list[float] = []
+    received: list[float] = []
     missed = 0
     try:
         if not probe.spin_until(probe.connected, CONNECT_S):
             msg = f"the {model} driver did not connect within {CONNECT_S:g} s"
             raise RuntimeError(msg)
         probe.spin(0.5, current_a)
+        probe.sender_gaps = 0
         before = cpu_times()
         for _ in range(n):
             # commands: the driver follows (the ideal at once, the lag within ~5 tau)
@@ -173,16 +193,18 @@ def _losses(model: str, n: int, current_a: float, on_s: float) -> dict[str, Any]
             if not probe.spin_until(zero, 0.5):
                 missed += 1
                 continue
-            t_zero = next(t for t, c in probe.currents[start:] if c == 0.0)
-            times.append(t_zero - t_last)
+            i = next(i for i in range(start, len(probe.currents)) if probe.currents[i][1] == 0.0)
+            received.append(probe.currents[i][0] - t_last)
+            times.append(1e-9 * (probe.sources_ns[i] - probe.last_sent_ns))
             probe.spin(0.02)  # a little silence at 0 A before the next resume
         steal = steal_share(before, cpu_times())
-        probe.spin_until(lambda: probe.diag.get("watchdog_trips") == str(n), 2.0)
+        probe.spin_until(lambda: int(probe.diag.get("watchdog_trips", "-1")) >= n, 2.0)
         trips = int(probe.diag.get("watchdog_trips", "-1"))
     finally:
         probe.close()
         _stop(driver)
-    return {"times": times, "missed": missed, "trips": trips, "steal": steal}
+    return {"times": times, "received": received, "missed": missed, "trips": trips,
+            "steal": steal, "sender_gaps": probe.sender_gaps}
 
 
 def _sigint_stops(stops: int, current_a: float) -> dict[str, Any]:
@@ -245,8 +267,14 @@ def main(argv: list[str] | None = None) -> int:
             row(f"{label}: max", 1e3 * max(times), "ms", "-", None)
             row(f"{label}: min", 1e3 * min(times), "ms", f"> {1e3 * TIMEOUT_S:g}",
                 min(times) > TIMEOUT_S)
-        row(f"{label}: watchdog_trips counted", result["trips"], "trips", f"{args.n}",
-            result["trips"] == args.n)
+            for q in (0.5, 0.99):
+                row(f"{label}: p{round(100 * q)} to the 0 A received here",
+                    1e3 * _quantile(result["received"], q), "ms", "-", None)
+        gaps = result["sender_gaps"]
+        row(f"{label}: pauses of this process's own sending > timeout - 2 ms", gaps, "pauses",
+            "-", None)
+        row(f"{label}: watchdog_trips counted", result["trips"], "trips",
+            f"{args.n}..{args.n + gaps}", args.n <= result["trips"] <= args.n + gaps)
         row(f"{label}: steal time", 100 * result["steal"], "%", "-", None)
     if args.stops > 0:
         result = _sigint_stops(args.stops, args.current_a)
