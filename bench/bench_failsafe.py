@@ -185,15 +185,19 @@ def _losses(model: str, n: int, current_a: float, on_s: float) -> dict[str, Any]
         for _ in range(n):
             # commands: the driver follows (the ideal at once, the lag within ~5 tau)
             probe.spin(on_s, current_a)
-            t_last, start = probe.last_sent_s, len(probe.currents)
+            t_last, sent_ns, start = probe.last_sent_s, probe.last_sent_ns, len(probe.currents)
 
-            def zero(start: int = start) -> bool:
-                return any(c == 0.0 for _, c in probe.currents[start:])
+            def first_zero(start: int = start, sent_ns: int = sent_ns) -> int | None:
+                # published after the last command (not a late 0 A of an earlier pause)
+                return next((i for i in range(start, len(probe.currents))
+                             if probe.currents[i][1] == 0.0 and probe.sources_ns[i] > sent_ns),
+                            None)
 
-            if not probe.spin_until(zero, 0.5):
+            if not probe.spin_until(lambda: first_zero() is not None, 0.5):
                 missed += 1
                 continue
-            i = next(i for i in range(start, len(probe.currents)) if probe.currents[i][1] == 0.0)
+            i = first_zero()
+            assert i is not None
             received.append(probe.currents[i][0] - t_last)
             times.append(1e-9 * (probe.sources_ns[i] - probe.last_sent_ns))
             probe.spin(0.02)  # a little silence at 0 A before the next resume
@@ -286,6 +290,8 @@ def main(argv: list[str] | None = None) -> int:
             row(f"{label}: p50", 1e3 * _quantile(times, 0.5), "ms", "-", None)
             row(f"{label}: max", 1e3 * max(times), "ms", "<= 50", max(times) <= 0.05)
         row(f"{label}: steal time", 100 * result["steal"], "%", "-", None)
+    row("load average (1 min) at the end: other work on this machine", os.getloadavg()[0],
+        "procs", "-", None)
     if args.json:
         print(json.dumps(rows))
     else:
