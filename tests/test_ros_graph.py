@@ -47,6 +47,16 @@ def _offline(controller: str, excitation: Any) -> Any:
     return simulate(excitation, make_controller(controller), SimulationConfig(), engine="step")
 
 
+def _assert_fail_safe_tail(commands: Any, n_steps: int) -> None:
+    """After the last step's command only the controller's fail-safe 0 A (issue 11): none in
+    a bag whose recorder stopped first, FAIL_SAFE_COMMANDS when it is stopped last."""
+    from mreseat.nodes.controller_node import FAIL_SAFE_COMMANDS
+
+    tail = commands[n_steps:]
+    assert tail.size <= FAIL_SAFE_COMMANDS, tail
+    assert np.all(tail == 0.0), tail
+
+
 def _assert_matches_offline(rec: Any, res: Any) -> None:
     assert rec.time_s.size == res.n_samples
     np.testing.assert_array_equal(rec.floor_accel_m_per_s2, res.floor_accel_m_per_s2)
@@ -55,7 +65,9 @@ def _assert_matches_offline(rec: Any, res: Any) -> None:
     np.testing.assert_allclose(rec.relative_velocity_m_per_s, res.relative_velocity_m_per_s,
                                **TOL)
     np.testing.assert_allclose(rec.mre_deflection_m, res.mre_deflection_m, **TOL)
-    np.testing.assert_allclose(rec.command_current_a, res.command_current_a, **TOL)
+    np.testing.assert_allclose(rec.command_current_a[:res.n_samples], res.command_current_a,
+                               **TOL)
+    _assert_fail_safe_tail(rec.command_current_a, res.n_samples)
     np.testing.assert_allclose(rec.coil_current_a, res.coil_current_a, **TOL)
 
 
@@ -96,10 +108,15 @@ def test_lockstep_graph_reproduces_offline(controller: str, skyhook_run: dict[st
     counts = {t: v["count"] for t, v in bag_info(bag)["topics"].items()}
     # the recorder lost nothing: one state, command and measured current per step
     assert counts["/suspension/state"] == N, (counts, summary)
-    assert counts["/coil/current_cmd"] == N, (counts, summary)
-    assert counts["/coil/current"] == N, (counts, summary)
+    # ... plus the controller's fail-safe 0 A after the last step (checked below)
+    assert N <= counts["/coil/current_cmd"] <= N + 3, (counts, summary)
+    # ... plus the coil driver's answers to those and its own ramp to 0 A (ideal coil: one
+    # sample), as many as it sent before its own stop
+    assert N <= counts["/coil/current"] <= N + 4, (counts, summary)
     excitation = make_excitation("bell412-noise", DURATION_S, FS_HZ, 0)
-    _assert_matches_offline(read_recording(bag), _offline(controller, excitation))
+    rec = read_recording(bag)
+    _assert_matches_offline(rec, _offline(controller, excitation))
+    assert np.all(rec.measured_current_a[N:] == 0.0)  # the coil ends on 0 A
 
 
 def test_recorded_bag_replays_floor_exactly(skyhook_run: dict[str, Any], tmp_path: Path) -> None:
@@ -116,7 +133,9 @@ def test_recorded_bag_replays_floor_exactly(skyhook_run: dict[str, Any], tmp_pat
         np.testing.assert_array_equal(b.values, a.values)  # exactly the same floor input
     first, second = read_recording(original), read_recording(replay)
     np.testing.assert_allclose(second.head_accel_m_per_s2, first.head_accel_m_per_s2, **TOL)
-    np.testing.assert_array_equal(second.command_current_a, first.command_current_a)
+    n = first.time_s.size
+    np.testing.assert_array_equal(second.command_current_a[:n], first.command_current_a[:n])
+    _assert_fail_safe_tail(second.command_current_a, n)
 
 
 def test_replay_of_a_foreign_sqlite3_imu_bag(tmp_path: Path) -> None:
@@ -178,12 +197,13 @@ def test_standin_real_coil_driver_closes_the_loop(tmp_path: Path) -> None:
     assert summary["steps"] == 1000
     assert summary["late_commands"] == 0
     rec = read_recording(tmp_path / "hil", command_topic=cmd_topic, current_topic=cur_topic)
-    assert rec.command_current_a.size == rec.measured_current_a.size == 1000
+    _assert_fail_safe_tail(rec.command_current_a, 1000)
+    assert rec.measured_current_a.size == rec.command_current_a.size  # one answer each
     # the current the plant applied at step k+1 is the driver's answer to command k
-    np.testing.assert_array_equal(rec.coil_current_a[1:], rec.measured_current_a[:-1])
+    np.testing.assert_array_equal(rec.coil_current_a[1:], rec.measured_current_a[:999])
     # independent model of the stand-in: first-order lag of tau, sampled at 1 ms
     decay = math.exp(-1e-3 / tau_s)
-    model = np.empty(1000)
+    model = np.empty(rec.command_current_a.size)  # the fail-safe's 0 A too
     current = 0.0
     for k, command in enumerate(rec.command_current_a):
         target = min(max(command, 0.0), 2.0)

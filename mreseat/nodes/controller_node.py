@@ -14,27 +14,63 @@ comes first. The command is limited to
 value, is clamped / replaced by 0 A and counted). A malformed state message is counted, logged
 and skipped: the node never crashes on input.
 
-Parameters are ROS parameters of the names in :class:`ControllerNodeParameters`; controller
-specific options come as a YAML mapping in ``options`` (e.g. ``"{gain_n_s_per_m: 800}"``) and
-PSO-FNN's trained parameters from ``parameters_file``.
+**Fail-safe: 0 A** (the passive, de-energised seat; issue 11):
+
+- **Every stop** (the run's end, SIGINT/SIGTERM, the launcher's death, a timeout, an error:
+  whatever makes :func:`~mreseat.runtime.spin.spin_nodes` stop) calls
+  :meth:`ControllerNode.enter_fail_safe`: the node publishes 0 A on ``coil/current_cmd``
+  (the same publisher and wire path as every command) :data:`FAIL_SAFE_COMMANDS` times, one
+  control period apart (a sample can be lost on the way), logs the reason, and commands
+  nothing else from then on. :meth:`~ControllerNode.fail_safe_reached` is True once the last
+  one is sent and every reliable reader has acknowledged it (at most
+  :data:`FAIL_SAFE_ACK_WAIT_S` after it), so the process does not exit with the command
+  unread. 0 A leaves the node within ``(FAIL_SAFE_COMMANDS - 1) / rate_hz`` (2 ms at 1 kHz)
+  of the stop.
+- **Stale input** (``time_mode: realtime`` only; in lock-step the plant drives the loop and
+  detects a silent controller itself): when no valid ``suspension/state`` has arrived for
+  ``state_timeout_s`` (default 20 ms), a timer checking every ``state_timeout_s / 4``
+  (:func:`mreseat.actuation.stale_input.check_period_s`, 5 ms) publishes 0 A once, logs the
+  silent topic (its resolved, remapped name) and the age of its last message, counts
+  ``stale_input_trips``, raises ``/diagnostics`` to ERROR (published at once) and holds 0 A
+  until a valid state arrives; that state is answered at once and control resumes. The
+  0 A goes out within ``state_timeout_s + state_timeout_s / 4`` (25 ms) of the last valid
+  state. The controller is **reset** at the trip (off the sensor-to-command path): what it
+  remembered (PSO-FNN's frequency history and online-learned weights) is from before a gap
+  of unknown length, and feeding it the next states as if they were contiguous would give
+  a spurious frequency estimate and a jump; after the gap it starts as at the start of a
+  run, from its trained state. After a resume ``/diagnostics`` stays WARN (the trips are
+  counted), like a counted bad message. The watchdog is armed by the first valid state:
+  before it nothing was commanded. The decision logic is ROS-free
+  (:class:`mreseat.actuation.stale_input.StaleInput`); the per-state callback only stamps
+  the arrival (no check on the sensor-to-command path).
+
+  The end of a real-time run is such a silence too: the plant stops publishing states and
+  lingers 1 s before the graph is stopped, so the controller goes to 0 A 20-25 ms after the
+  last state (before the stop signal) and reports the trip.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import yaml
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
+from rclpy.duration import Duration
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
+from mreseat.actuation.stale_input import StaleInput, check_period_s
 from mreseat.runtime.graph_node import GraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
 from mreseat_core.errors import MessageError, ParameterError
 from mreseat_core.interfaces import Controller, SplitStepController
+from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_msgs_py.qos import qos_profile
 from mreseat_msgs_py.topics import COIL_CURRENT_CMD, SUSPENSION_STATE
 from mreseat_msgs_py.wire import (
@@ -44,7 +80,25 @@ from mreseat_msgs_py.wire import (
     measurement_from_state_cdr,
 )
 
-__all__ = ["ControllerNode", "ControllerNodeParameters", "build_controller", "create_node", "main"]
+__all__ = [
+    "FAIL_SAFE_ACK_WAIT_S",
+    "FAIL_SAFE_COMMANDS",
+    "ControllerNode",
+    "ControllerNodeParameters",
+    "build_controller",
+    "create_node",
+    "main",
+]
+
+FAIL_SAFE_COMMANDS = 3
+"""0 A commands published on a stop, one control period apart."""
+
+FAIL_SAFE_ACK_WAIT_S = 0.05
+"""After the last 0 A command of a stop, how long [s] :meth:`ControllerNode.fail_safe_reached`
+waits for every reliable reader to acknowledge it before reporting the fail-safe reached
+anyway (a stalled reader must not hold the stop)."""
+
+_monotonic = time.monotonic
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,8 +121,21 @@ class ControllerNodeParameters:
     diagnostics_period_s: float = param(
         1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
     )
+    time_mode: TimeMode = param(
+        "lockstep",
+        "lockstep (the plant paces the loop and detects a silent controller: no input "
+        "watchdog) or realtime (stale suspension/state -> 0 A, state_timeout_s)",
+    )
+    state_timeout_s: float = param(
+        0.02,
+        "Real time: no valid suspension/state for this long [s] -> command 0 A once and hold "
+        "it until states return (checked every state_timeout_s/4; 20 ms = 20 control periods "
+        "at 1 kHz)",
+        low=0.001, high=10.0,
+    )
 
     def __post_init__(self) -> None:
+        require_time_mode(self.time_mode)
         if not self.controller:
             msg = "controller='' is invalid; expected a registered controller name"
             raise ParameterError(msg)
@@ -132,22 +199,46 @@ class ControllerNode(GraphNode):
         self._finish_step = self.controller.finish_step if split else None  # type: ignore[attr-defined]
         self.commands = 0
         self.clamped_commands = 0
+        self.stale_zero_commands = 0
+        """0 A commands published on a stale-input trip."""
+        self.fail_safe_commands = 0
+        """0 A commands published since :meth:`enter_fail_safe`."""
+        self._commanding = True
+        """False from :meth:`enter_fail_safe` on: no state is answered any more."""
+        self._fail_safe_reason = ""
+        self._fail_safe_last_s = 0.0
         self._pub = self.create_publisher(
             Float64, COIL_CURRENT_CMD.name, qos_profile(COIL_CURRENT_CMD)
         )
-        self.create_subscription(
+        self._state_sub = self.create_subscription(
             JointTrajectory, SUSPENSION_STATE.name, self._on_state,
             qos_profile(SUSPENSION_STATE), raw=True,  # parsed by mreseat_msgs_py.wire
         )
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        # The fail-safe's 0 A commands after the first, one control period apart; started by
+        # enter_fail_safe (created here: no entity is added while the executor spins).
+        self._fail_safe_timer = self.create_timer(self._dt_s, self._send_fail_safe,
+                                                  clock=self._steady)
+        self._fail_safe_timer.cancel()
+        self._stale: StaleInput | None = None
+        if self.params.time_mode == "realtime":
+            self._stale = StaleInput(self.params.state_timeout_s)
+            self.create_timer(check_period_s(self.params.state_timeout_s), self._check_input,
+                              clock=self._steady)
         self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         self.start_diagnostics(self.params.diagnostics_period_s)
 
     def _on_state(self, data: bytes) -> None:
+        if not self._commanding:
+            return  # stopped: 0 A was commanded and stays (enter_fail_safe)
         try:
             measurement = measurement_from_state_cdr(data, self._rate_hz)
         except MessageError as err:
             self.bad_message(SUSPENSION_STATE.name, err)
             return
+        stale = self._stale
+        if stale is not None and stale.feed(_monotonic()):
+            self._log_resume()
         command = float(self._step(measurement, self._dt_s))
         limited = min(max(command, 0.0), self._max_current_a) if math.isfinite(
             command
@@ -160,13 +251,106 @@ class ControllerNode(GraphNode):
             # in a busy-loop process: once the loop has closed (or the next command() does it)
             self.defer(self._finish_step)
 
+    # -- stale input (real time) -----------------------------------------------------------
+    def _check_input(self) -> None:
+        """The watchdog's timer: 0 A once when the state input has just gone stale."""
+        stale = self._stale
+        if stale is None or not self._commanding:
+            return
+        trip = stale.check(_monotonic())
+        if trip is None:
+            return
+        self._pub.publish(current_to_cdr(0.0))
+        self.stale_zero_commands += 1
+        # what the controller remembers is from before a gap of unknown length (module doc)
+        self.controller.reset()
+        self.get_logger().error(
+            f"no valid state on {self._state_sub.topic_name!r} for {1e3 * trip.age_s:.1f} ms "
+            f"(state_timeout_s={self.params.state_timeout_s:g}): commanded 0 A on "
+            f"{self._pub.topic_name!r}, held until states return (stale_input_trips="
+            f"{trip.trip}); controller reset"
+        )
+        self.defer(self.publish_diagnostics)
+
+    def _log_resume(self) -> None:
+        stale = self._stale
+        assert stale is not None
+        self.get_logger().warning(
+            f"states on {self._state_sub.topic_name!r} are back after the silence of trip "
+            f"{stale.trips} (longest silence {1e3 * stale.max_age_s:.1f} ms so far): control "
+            "resumes"
+        )
+
+    # -- fail-safe: 0 A on every stop ------------------------------------------------------
+    def enter_fail_safe(self, reason: str) -> None:
+        """Stop commanding; publish 0 A :data:`FAIL_SAFE_COMMANDS` times, a period apart."""
+        if not self._commanding:
+            return
+        self._commanding = False
+        self._fail_safe_reason = reason
+        self.get_logger().info(
+            f"fail-safe ({reason}): commanding 0 A on {self._pub.topic_name!r} "
+            f"{FAIL_SAFE_COMMANDS} times, {1e3 * self._dt_s:g} ms apart; no further commands"
+        )
+        self._send_fail_safe()
+        if self.fail_safe_commands < FAIL_SAFE_COMMANDS:
+            self._fail_safe_timer.reset()
+
+    def _send_fail_safe(self) -> None:
+        if self.fail_safe_commands < FAIL_SAFE_COMMANDS:
+            self._pub.publish(current_to_cdr(0.0))
+            self.fail_safe_commands += 1
+            self._fail_safe_last_s = _monotonic()
+        if self.fail_safe_commands >= FAIL_SAFE_COMMANDS:
+            self._fail_safe_timer.cancel()
+
+    def fail_safe_reached(self) -> bool:
+        """True once every 0 A command of the stop is sent and acknowledged by the reliable
+        readers (or :data:`FAIL_SAFE_ACK_WAIT_S` passed since the last one)."""
+        if self.fail_safe_commands < FAIL_SAFE_COMMANDS:
+            return False
+        if _monotonic() - self._fail_safe_last_s >= FAIL_SAFE_ACK_WAIT_S:
+            return True
+        return bool(self._pub.wait_for_all_acked(Duration(nanoseconds=0)))
+
+    # -- diagnostics -----------------------------------------------------------------------
+    def diagnostic_status(self) -> tuple[str, str]:
+        """ERROR while the state input is stale (0 A held), WARN once it tripped and came
+        back (or for bad messages), else OK; after a stop the message names the fail-safe."""
+        level, message = super().diagnostic_status()
+        stale = self._stale
+        if stale is not None and stale.stale and self._commanding:
+            age = stale.age_s(_monotonic()) or 0.0
+            level, message = "error", (f"no valid state on {self._state_sub.topic_name} "
+                                       f"for {age:.3f} s: holding 0 A")
+        elif stale is not None and stale.trips:
+            level, message = "warn", (f"{stale.trips} stale-input trips on "
+                                      f"{self._state_sub.topic_name}")
+        if not self._commanding:
+            message = "; ".join(m for m in (f"fail-safe: 0 A ({self._fail_safe_reason})",
+                                            message) if m)
+        return level, message
+
     def diagnostic_values(self) -> dict[str, float | int | str]:
         values = super().diagnostic_values()
         values.update(
             controller=self.params.controller,
             commands=self.commands,
             clamped_commands=self.clamped_commands,
+            fail_safe_commands=self.fail_safe_commands,
         )
+        stale = self._stale
+        if stale is not None:
+            age = stale.age_s(_monotonic())
+            values.update(
+                state_timeout_s=stale.timeout_s,
+                input_stale=int(stale.stale),
+                stale_input_trips=stale.trips,
+                stale_input_resumes=stale.resumes,
+                state_age_max_s=stale.max_age_s,
+            )
+            if age is not None:  # None before the first state
+                values["state_age_s"] = age
         return values
 
 

@@ -89,6 +89,7 @@ launch:
     - {name: options, value: "'$(var controller_options)'"}
     - {name: parameters_file, value: "'$(var parameters_file)'"}
     - {name: rate_hz, value: $(var rate_hz)}
+    - {name: time_mode, value: $(var time_mode)}
     remap:
     - {from: coil/current_cmd, to: $(var coil_command_topic)}
 
