@@ -33,7 +33,10 @@ long as the trip lasts) and ramps the coil to 0 A. The next valid command clears
 the coil model continues from the ramp's current, the level is OK again. The silence is
 timed by a deadline timer reset by every valid command (it fires ``command_timeout_s`` after
 the last one) and by every tick, so the trip comes within ``command_timeout_s`` plus the
-executor's wake-up delay of the last valid command, at most one period later.
+executor's wake-up delay of the last valid command, at most one period later. After a stall
+of the driver's own process (a check more than 5 ms after the previous one) the decision
+waits 2 ms for the commands queued meanwhile (``CommandWatchdog``'s ``stall_s`` /
+``grace_s``): a driver that was not scheduled does not mistake its own pause for silence.
 
 **The ramp to 0 A** (:class:`mreseat.actuation.zero_ramp.ZeroRamp`) falls at the lag
 model's ``slew_rate_a_per_s`` (its amplifier's voltage limit; the L/R exponential alone
