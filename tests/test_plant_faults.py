@@ -157,6 +157,7 @@ def test_lockstep_a_killed_coil_driver_ends_the_run_naming_it_and_the_step(
     finally:
         graph.stop()
     out = graph.output()
+    print(f"lock-step coil driver SIGKILL -> the plant exited after {ended - killed:.3f} s")
     assert code == 1, out
     # never stalled: the fault decided command_timeout_s after the last reply, then the stop
     assert ended - killed < 2.0 + 5.0, out
@@ -223,6 +224,8 @@ def test_lockstep_a_stopped_controller_ends_the_launch_naming_it(tmp_path: Path)
         if launcher.poll() is None:
             os.killpg(launcher.pid, signal.SIGINT)
             out, err = launcher.communicate(timeout=30)
+    print(f"lock-step controller SIGSTOP -> the plant's summary after {decided - stopped:.3f} s,"
+          f" the launch ended after {ended - stopped:.3f} s")
     result = json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
     assert result["returncode"] == 1, err[-3000:]
     assert result["exit_codes"]["plant"] == 1, result
@@ -252,7 +255,9 @@ def test_lockstep_a_lost_reply_ends_the_run_at_its_step(tmp_path: Path) -> None:
         result, err = launch("hil.launch.yaml", {
             "driver_command_topic": cmd_topic, "driver_current_topic": cur_topic,
             "time_mode": "lockstep", "controller": "skyhook", "duration_s": 0.5,
-            "command_timeout_s": 0.05, "bag_dir": tmp_path, "bag_name": "lossy",
+            # the default 2 s: a shorter timeout is hit by healthy steps on this loaded VM
+            # (lock-step round trips up to 0.28 s measured)
+            "command_timeout_s": 2.0, "bag_dir": tmp_path, "bag_name": "lossy",
             "summary_path": tmp_path / "s.json",
         }, env)
     finally:

@@ -11,7 +11,7 @@
     current_resolution_a: 0.001  # current quantum of the cached plant levels [A]
     prewarm_levels: false      # true for real time: every level discretised before the run
     initial_current_a: 0.0     # coil current at t = 0 [A]
-    command_timeout_s: 2.0     # lock-step: hold the last current after this wall time [s]
+    command_timeout_s: 2.0     # lock-step: no reply for this wall time [s] ends the run, naming the silent node
     publish_clock: true        # /clock in lock-step mode
     clock_period_steps: 10     # /clock every 10 steps (100 Hz simulated time)
     publish_sensor_topics: false  # floor/accel, seat/accel, head/accel every step (suspension/state has them)
