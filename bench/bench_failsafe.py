@@ -127,8 +127,9 @@ class Probe:
         end, next_s, previous = now + duration_s, now, math.nan
         while (now := time.monotonic()) < end:
             if msg is not None and now >= next_s:
+                sent_ns = time.time_ns()  # before the call: a pause inside it counts in
                 self.pub.publish(msg)
-                self.last_sent_ns = time.time_ns()
+                self.last_sent_ns = sent_ns
                 if now - previous > TIMEOUT_S - 0.002:
                     self.sender_gaps += 1
                 previous = self.last_sent_s = now
