@@ -122,3 +122,43 @@ def test_package_share_is_the_source_tree_without_ament() -> None:
     assert (share / "launch" / "scenario.launch.yaml").is_file()
     with pytest.raises(ConfigError, match=r"package 'turtlesim' is not found"):
         find_package_share("turtlesim")
+
+
+def test_hil_takes_the_real_time_arguments_and_remaps_the_command_monitor() -> None:
+    hil = parse_launch_file(LAUNCH / "hil.launch.yaml", {
+        "driver_command_topic": "/d/sp", "driver_current_topic": "/d/i",
+        "prewarm_levels": "true", "realtime_pacing": "busy", "scheduling": "realtime",
+        "rate_hz": "500.0", "time_mode": "realtime"})
+    plant = next(a for a in hil.actions if a.name == "plant")
+    assert isinstance(plant, NodeAction)
+    inline = plant.parameters[-1]
+    assert isinstance(inline, dict)
+    assert inline["prewarm_levels"] is True
+    assert inline["realtime_pacing"] == "busy"
+    assert inline["rate_hz"] == 500.0
+    assert inline["time_mode"] == "realtime"
+    assert LAUNCH.parent / "config" / "scheduling_realtime.yaml" in plant.parameters
+    # the plant's command monitor (real time) reads the driver's setpoint topic
+    assert {(r.from_name, r.to_name) for r in plant.remaps} == {
+        ("coil/current", "/d/i"), ("coil/current_cmd", "/d/sp")}
+    recorder = next(a for a in hil.actions if a.name == "recorder")
+    assert {(r.from_name, r.to_name) for r in recorder.remaps} == {
+        ("coil/current", "/d/i"), ("coil/current_cmd", "/d/sp")}
+    # with the simulated driver the plant's remaps are the identity
+    demo = parse_launch_file(LAUNCH / "scenario.launch.yaml")
+    plant = next(a for a in demo.actions if a.name == "plant")
+    assert all(r.from_name == r.to_name for r in plant.remaps)
+
+
+def test_the_stop_order_is_actuation_first_recorder_last() -> None:
+    from mreseat.launcher.run import STOP_STAGES, _stage_of
+
+    scenario = parse_launch_file(LAUNCH / "scenario.launch.yaml")
+    stages: dict[int, list[str]] = {}
+    for action in scenario.actions:
+        stages.setdefault(_stage_of(action), []).append(action.name)
+    assert stages == {0: ["controller", "coil_driver"], 1: ["excitation", "plant"],
+                      2: ["recorder"]}
+    assert STOP_STAGES[0] == ("controller", "coil_driver")  # the controller, then the driver
+    helper = ExecutableAction(cmd=("true",), name="helper", on_exit_shutdown=False)
+    assert _stage_of(helper) == 1

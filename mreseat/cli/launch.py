@@ -2,21 +2,28 @@
 
 Parses a ROS 2 YAML launch file (see :mod:`mreseat.launcher.description`) and starts
 it with one process per node (default) or every node in one process (``--single-process``).
-Ctrl-C stops every node cleanly. A bare file name is looked up in the ``mreseat`` package's
-``launch/`` directory (``mreseat launch demo.launch.yaml``).
+Ctrl-C, SIGTERM and SIGHUP stop every node cleanly, the actuation path first (0 A), the
+recorder last (:mod:`mreseat.launcher.run`). A bare file name is looked up in the
+``mreseat`` package's ``launch/`` directory (``mreseat launch demo.launch.yaml``).
+
+``--json`` prints one JSON document on standard output (the nodes' own output goes to
+standard error), strict JSON: a value that is not a finite number is ``null``.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import math
 import sys
+from collections.abc import Mapping
 from typing import Any
 
 from mreseat.launcher.description import resolve_launch_file
 from mreseat_core.errors import ConfigError
 
-__all__ = ["command", "register"]
+__all__ = ["command", "register", "strict_json"]
 
 
 def _overrides(items: list[str]) -> dict[str, str]:
@@ -30,6 +37,22 @@ def _overrides(items: list[str]) -> dict[str, str]:
     return out
 
 
+def _finite(value: Any) -> Any:
+    """``value`` with every non-finite float (NaN, inf) replaced by None, recursively."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {str(k): _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
+
+
+def strict_json(document: Any) -> str:
+    """``document`` as one line of strict JSON (RFC 8259): NaN and infinities become null."""
+    return json.dumps(_finite(document), allow_nan=False)
+
+
 def command(args: argparse.Namespace) -> int:
     """Run the launch file; return 0 when every process exited cleanly, else 1."""
     from mreseat.launcher.description import parse_launch_file
@@ -41,21 +64,29 @@ def command(args: argparse.Namespace) -> int:
         print(json.dumps(dict(description.arguments), indent=2))
         return 0
     result = run_launch(
-        description, single_process=args.single_process, timeout_s=args.timeout_s
+        description, single_process=args.single_process, timeout_s=args.timeout_s,
+        stdout_to_stderr=args.json,
     )
     summary: dict[str, Any] = {
         "launch_file": str(path),
         "returncode": result.returncode,
         "exit_codes": dict(result.exit_codes),
         "timed_out": result.timed_out,
+        "stop_reason": result.stop_reason,
+        "failed": list(result.failed),
+        "stop_s": dict(result.stop_s),
         "cpu_s": dict(result.cpu_s),
         "cpu_samples": [[t, dict(c)] for t, c in result.cpu_samples],
         "paths": dict(result.paths),
     }
-    if args.json:
-        print(json.dumps(summary))
-    else:
-        print(f"launch finished: {summary['exit_codes']}", file=sys.stderr)
+    # after a SIGHUP the terminal may be gone: the exit code must still come through
+    with contextlib.suppress(OSError, ValueError):
+        if args.json:
+            print(strict_json(summary), flush=True)
+        else:
+            failed = f"; failed: {', '.join(result.failed)}" if result.failed else ""
+            print(f"launch finished ({result.stop_reason}{failed}): {summary['exit_codes']}",
+                  file=sys.stderr)
     return result.returncode
 
 

@@ -1,25 +1,50 @@
 """Run a parsed launch description: one process per node, or every node in one process.
 
 Multi-process mode starts ``python -m <node module> --ros-args ...`` per node (the same
-arguments ``ros2 run`` would pass) in its own session, forwards Ctrl-C/SIGTERM as SIGINT,
-and escalates to SIGTERM then SIGKILL after ``sigterm_timeout_s``. When a node marked
-``on_exit: shutdown`` exits, every other process is stopped (``ros2 launch`` semantics);
-unlike ``ros2 launch``, so does any process exiting with a non-zero code (a failed node).
-Each node process writes the implementation paths its node took into a directory the
-launcher names (:mod:`mreseat.runtime.path_report`); :attr:`LaunchResult.paths` merges them.
+arguments ``ros2 run`` would pass) in its own session, so a closed terminal's SIGHUP reaches
+only the launcher. When a node marked ``on_exit: shutdown`` exits, every other process is
+stopped (``ros2 launch`` semantics); unlike ``ros2 launch``, so does any process exiting with
+a non-zero code (a failed node). Each node process writes the implementation paths its node
+took into a directory the launcher names (:mod:`mreseat.runtime.path_report`);
+:attr:`LaunchResult.paths` merges them.
+
+Stopping (Ctrl-C, SIGTERM, SIGHUP, a finished or failed node, the timeout), in stages, each
+waited for before the next (:data:`STOP_STAGES`):
+
+1. the actuation path: the controller, then the coil driver get SIGINT within 1 ms of each
+   other; each commands or ramps to 0 A (its fail-safe, at most
+   :data:`~mreseat.runtime.spin.FAIL_SAFE_MAX_S` = 0.5 s) and exits. SIGTERM after
+   :data:`ACTUATION_GRACE_S` (2 s), SIGKILL ``sigterm_timeout_s`` (5 s) later;
+2. the plant, the excitation and every ``executable`` entity, once the actuation exited or
+   :data:`ACTUATION_HOLD_S` (0.25 s) after its SIGINT, whichever is first: SIGINT,
+   ``sigterm_timeout_s``, SIGTERM, ``sigterm_timeout_s``, SIGKILL;
+3. the recorder, once every other process exited (or was killed), so it records the
+   fail-safe: SIGINT; it drains until the graph has been quiet for 1 s (at most 4 s) and
+   closes the bag; then as stage 2.
+
+A signal wakes the launcher at once (``signal.set_wakeup_fd``; otherwise it polls its
+processes every 20 ms), and a node sees its SIGINT within
+:data:`~mreseat.runtime.spin.STOP_POLL_S` (10 ms). Every child gets SIGTERM when the launcher
+dies, however it dies (``PR_SET_PDEATHSIG``, :mod:`mreseat.runtime.parent_watch`), and
+checks that its parent is the launcher (``MRESEAT_PARENT_PID``).
 
 Single-process mode builds every node in one rclpy context and spins them on one
-``EventsExecutor`` (intra-process DDS, faster than the hops between processes); ``executable``
-entities still run as their own processes.
+``EventsExecutor`` (intra-process DDS, faster than the hops between processes); a stop calls
+every node's fail-safe at once in that process, then drains the recorder
+(:func:`~mreseat.runtime.spin.spin_nodes`). ``executable`` entities still run as their own
+processes, started before the nodes and stopped after them.
 """
 
 from __future__ import annotations
 
 import contextlib
 import importlib
+import math
 import os
 import resource
+import select
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -38,6 +63,7 @@ from mreseat.launcher.description import (
     LaunchDescription,
     NodeAction,
 )
+from mreseat.runtime.parent_watch import PARENT_PID_ENV, child_preexec
 from mreseat.runtime.path_report import (
     PATH_REPORT_DIR_ENV,
     merge_paths,
@@ -46,7 +72,8 @@ from mreseat.runtime.path_report import (
 from mreseat.runtime.timer_slack import reduce_timer_slack
 from mreseat_core.errors import ConfigError
 
-__all__ = ["EXECUTABLES", "LaunchResult", "run_launch"]
+__all__ = ["ACTUATION_GRACE_S", "ACTUATION_HOLD_S", "EXECUTABLES", "STOP_STAGES", "LaunchResult",
+           "run_launch"]
 
 EXECUTABLES: dict[str, str] = {
     "plant": "mreseat.nodes.plant_node",
@@ -56,6 +83,28 @@ EXECUTABLES: dict[str, str] = {
     "controller": "mreseat.nodes.controller_node",
 }
 """``exec`` names of package ``mreseat`` and their modules (the setup.py entry points)."""
+
+STOP_STAGES: tuple[tuple[str, ...], ...] = (("controller", "coil_driver"), (), ("recorder",))
+"""The stop order by ``exec`` name: the actuation path (in this order), then every other
+process (the plant, the excitation, ``executable`` entities: the empty stage), the recorder
+last."""
+
+ACTUATION_GRACE_S = 2.0
+"""How long [s] the launcher waits for the controller and the coil driver to reach 0 A and
+exit after its SIGINT (their fail-safe takes at most 0.5 s) before SIGTERM."""
+
+ACTUATION_HOLD_S = 0.25
+"""The plant and the excitation get their SIGINT when the actuation path has exited, or this
+long [s] after its SIGINT, whichever is first (the actuation is still waited for and
+escalated; the recorder still waits for every other process). It stays below the plant's
+real-time silence fault (``mreseat.plant_loop.silence.FAULT_TIMEOUT_S``, 0.5 s without a
+command ends the run with status 1), so an ordered stop never ends the plant on a fault."""
+
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+"""Each stops the launch cleanly; SIGHUP: the terminal or ssh session closed."""
+
+_POLL_S = 0.02
+"""The launcher checks its processes this often [s] while the graph runs."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,6 +124,15 @@ class LaunchResult:
     """Implementation per fast-path kind over the nodes, e.g. ``{"wire": "struct",
     "recorder": "mcap-append"}`` (:meth:`mreseat.runtime.graph_node.GraphNode.record_path`;
     nodes that differ give ``"a,b"``)."""
+    stop_reason: str = ""
+    """Why the graph was stopped: ``"plant finished"``, ``"signal SIGINT"``, ``"timeout
+    (60 s)"``, ``"controller exited with -9 (SIGKILL)"``, ..."""
+    failed: tuple[str, ...] = ()
+    """The processes whose failure stopped the graph (exited non-zero before the stop)."""
+    stop_s: Mapping[str, float] = field(default_factory=dict)
+    """Seconds from the start of the stop to each process's exit as the launcher saw it
+    (multi-process mode; polled every 5 ms), in stop order; processes that exited before
+    the stop are not listed."""
 
 
 _TICK_S = 1.0 / os.sysconf("SC_CLK_TCK")
@@ -112,42 +170,131 @@ def _params_files(action: NodeAction, tmpdir: Path) -> list[Path]:
 
 
 class _Stop:
-    requested = False
+    """The launcher's stop request: the first stop signal's name, and its wake-up socket."""
+
+    reason = ""
+    wakeup: socket.socket | None = None
 
 
 def _handler(signum: int, frame: Any) -> None:
-    _Stop.requested = True
+    if not _Stop.reason:
+        _Stop.reason = f"signal {signal.Signals(signum).name}"
 
 
-def _stop_processes(procs: dict[str, subprocess.Popen[bytes]], timeout_s: float,
-                    first: Sequence[str] = ()) -> None:
-    """SIGINT, then SIGTERM, then SIGKILL; the processes named in ``first`` are stopped (and
-    waited for) before the others, so a recorder drains while every writer is still alive."""
-    early = {k: p for k, p in procs.items() if k in first}
-    if early and len(early) < len(procs):
-        _stop_processes(early, timeout_s)
-    for proc in procs.values():
-        if proc.poll() is None:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(proc.pid, signal.SIGINT)
-    for escalate in (signal.SIGTERM, signal.SIGKILL):
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline and any(p.poll() is None for p in procs.values()):
-            time.sleep(0.02)
-        for proc in procs.values():
-            if proc.poll() is None:
+def _pause(seconds: float) -> None:
+    """Sleep ``seconds``, or less: a signal's byte on the wake-up socket ends it at once."""
+    wakeup = _Stop.wakeup
+    if wakeup is None:
+        time.sleep(seconds)
+        return
+    readable, _, _ = select.select([wakeup], [], [], seconds)
+    if readable:
+        with contextlib.suppress(BlockingIOError):
+            wakeup.recv(512)
+
+
+def _say(text: str) -> None:
+    """A line on stderr; a terminal that hung up (SIGHUP) must not stop the stop."""
+    with contextlib.suppress(OSError, ValueError):
+        print(text, file=sys.stderr, flush=True)
+
+
+def _exit_text(code: int) -> str:
+    if code < 0:
+        with contextlib.suppress(ValueError):
+            return f"{code} ({signal.Signals(-code).name})"
+    return str(code)
+
+
+def _stage_of(action: NodeAction | ExecutableAction) -> int:
+    """Index in :data:`STOP_STAGES` (an ``executable`` and an unlisted node: the middle)."""
+    if isinstance(action, NodeAction):
+        for index, names in enumerate(STOP_STAGES):
+            if action.executable in names:
+                return index
+    return next(i for i, names in enumerate(STOP_STAGES) if not names)
+
+
+def _stop_processes(procs: Mapping[str, subprocess.Popen[bytes]], grace_s: float,
+                    stages: Sequence[Sequence[str]] | None = None,
+                    first_grace_s: Sequence[float] = (),
+                    hold_s: Sequence[float] = ()) -> dict[str, float]:
+    """Stop ``procs`` stage by stage (default: all in one stage).
+
+    When its stage starts, each live process's group gets SIGINT (in the stage's order), then
+    SIGTERM ``first_grace_s[stage]`` later (default ``grace_s``), SIGKILL ``grace_s`` after
+    that, and it is given up ``grace_s`` after the SIGKILL. Stage ``k + 1`` starts when every
+    process of the stages up to ``k`` has exited (or was given up); or, if ``hold_s[k]`` is
+    given, already ``hold_s[k]`` after stage ``k`` started, provided the stages before ``k``
+    are done (stage ``k``'s processes are still waited for and escalated meanwhile).
+
+    Returns the seconds from the start until each process it stopped was seen exited (5 ms
+    polls), in that order; a process that exited before its stage began is not listed.
+    """
+    t0 = time.monotonic()
+    order = [list(stage) for stage in (stages if stages is not None else [list(procs)])]
+    exited: dict[str, float] = {}
+    finished: set[str] = set()  # exited, or given up
+    schedule: dict[str, list[tuple[float, signal.Signals | None]]] = {}
+    started: list[float] = []
+
+    def stage_done(index: int) -> bool:
+        return all(key in finished for key in order[index])
+
+    def may_start(index: int, now: float) -> bool:
+        last = index - 1
+        if not all(stage_done(j) for j in range(last)):
+            return False
+        hold = hold_s[last] if last < len(hold_s) else math.inf
+        return stage_done(last) or now - started[last] >= hold
+
+    while True:
+        now = time.monotonic()
+        for key in list(schedule):
+            if procs[key].poll() is not None:
+                exited[key] = now - t0
+                finished.add(key)
+                del schedule[key]
+            elif now >= schedule[key][0][0]:
+                escalate = schedule[key].pop(0)[1]
+                if escalate is None:
+                    finished.add(key)
+                    del schedule[key]
+                else:
+                    with contextlib.suppress(ProcessLookupError):
+                        os.killpg(procs[key].pid, escalate)
+        index = len(started)
+        if index < len(order) and (index == 0 or may_start(index, now)):
+            started.append(now)
+            first = first_grace_s[index] if index < len(first_grace_s) else grace_s
+            for key in order[index]:
+                if procs[key].poll() is not None:
+                    finished.add(key)
+                    continue
                 with contextlib.suppress(ProcessLookupError):
-                    os.killpg(proc.pid, escalate)
-    for proc in procs.values():
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            proc.wait(timeout=timeout_s)
+                    os.killpg(procs[key].pid, signal.SIGINT)
+                schedule[key] = [(now + first, signal.SIGTERM),
+                                 (now + first + grace_s, signal.SIGKILL),
+                                 (now + first + 2 * grace_s, None)]
+            continue  # a stage with nothing left to stop lets the next one start at once
+        if index == len(order) and not schedule:
+            return exited
+        time.sleep(0.005)
 
 
-def _popen(cmd: Sequence[str], output: str,
-           env: Mapping[str, str] | None = None) -> subprocess.Popen[bytes]:
-    stdout = None if output == "screen" else subprocess.DEVNULL
+def _popen(cmd: Sequence[str], output: str, env: Mapping[str, str] | None = None,
+           stdout_to_stderr: bool = False) -> subprocess.Popen[bytes]:
+    """Start ``cmd`` in its own session, with SIGTERM when the launcher dies."""
+    stdout: int | None = None
+    if output != "screen":
+        stdout = subprocess.DEVNULL
+    elif stdout_to_stderr:
+        with contextlib.suppress(OSError, ValueError, AttributeError):  # no real stderr
+            stdout = sys.stderr.fileno()
+    child_env = dict(os.environ if env is None else env)
+    child_env[PARENT_PID_ENV] = str(os.getpid())
     return subprocess.Popen(list(cmd), start_new_session=True, stdout=stdout, stderr=None,
-                            env=None if env is None else dict(env))
+                            env=child_env, preexec_fn=child_preexec())
 
 
 def run_launch(
@@ -156,6 +303,7 @@ def run_launch(
     single_process: bool = False,
     timeout_s: float | None = None,
     sigterm_timeout_s: float = 5.0,
+    stdout_to_stderr: bool = False,
 ) -> LaunchResult:
     """Start everything in ``description``; return when it is finished or stopped.
 
@@ -168,68 +316,99 @@ def run_launch(
     timeout_s : float, optional
         Stop everything after this many wall seconds (the result is then ``timed_out``).
     sigterm_timeout_s : float
-        Grace period [s] after SIGINT before SIGTERM, and after SIGTERM before SIGKILL.
+        Grace period [s] after SIGINT before SIGTERM (the actuation stage: at most
+        :data:`ACTUATION_GRACE_S`), and after SIGTERM before SIGKILL, per stop stage.
+    stdout_to_stderr : bool
+        The nodes' standard output goes to this process's standard error (``--json``: the
+        launcher's standard output holds the summary alone).
     """
     # Child nodes inherit both; see mreseat.runtime.spin.prefer_synchronous_publishing
     # and mreseat.runtime.timer_slack.
     os.environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
     reduce_timer_slack()
-    old_int = signal.signal(signal.SIGINT, _handler)
-    old_term = signal.signal(signal.SIGTERM, _handler)
-    _Stop.requested = False
+    old = {signum: signal.signal(signum, _handler) for signum in _STOP_SIGNALS}
+    _Stop.reason = ""
+    receive, send = socket.socketpair()
+    receive.setblocking(False)
+    send.setblocking(False)
+    old_wakeup = signal.set_wakeup_fd(send.fileno(), warn_on_full_buffer=False)
+    _Stop.wakeup = receive
     try:
         with tempfile.TemporaryDirectory(prefix="mreseat_launch_") as tmp:
             if single_process:
-                return _run_single(description, Path(tmp), timeout_s, sigterm_timeout_s)
-            return _run_multi(description, Path(tmp), timeout_s, sigterm_timeout_s)
+                with contextlib.ExitStack() as stack:
+                    if stdout_to_stderr:
+                        stack.enter_context(contextlib.redirect_stdout(sys.stderr))
+                    return _run_single(description, Path(tmp), timeout_s, sigterm_timeout_s)
+            return _run_multi(description, Path(tmp), timeout_s, sigterm_timeout_s,
+                              stdout_to_stderr)
     finally:
-        signal.signal(signal.SIGINT, old_int)
-        signal.signal(signal.SIGTERM, old_term)
+        signal.set_wakeup_fd(old_wakeup)
+        _Stop.wakeup = None
+        receive.close()
+        send.close()
+        for signum, handler in old.items():
+            signal.signal(signum, handler)
+
+
+def _start_command(action: NodeAction | ExecutableAction, tmp: Path) -> list[str]:
+    if isinstance(action, NodeAction):
+        return [sys.executable, "-m", _module(action), *action.args,
+                *action.ros_arguments(_params_files(action, tmp))]
+    return list(action.cmd)
 
 
 def _run_multi(
-    description: LaunchDescription, tmp: Path, timeout_s: float | None, grace_s: float
+    description: LaunchDescription, tmp: Path, timeout_s: float | None, grace_s: float,
+    stdout_to_stderr: bool,
 ) -> LaunchResult:
     procs: dict[str, subprocess.Popen[bytes]] = {}
     shutdown_on: set[str] = set()
-    recorders: list[str] = []
+    stages: list[list[tuple[int, str]]] = [[] for _ in STOP_STAGES]
     start = time.monotonic()
     timed_out = False
+    reason = ""
     cpu: dict[str, float] = {}
     samples: list[tuple[float, dict[str, float]]] = []
     next_sample = 0.0
     reports = tmp / "paths"
     node_env = {**os.environ, PATH_REPORT_DIR_ENV: str(reports)}
+    stop_s: dict[str, float] = {}
     try:
         for action in description.actions:
             key = action.name
             while key in procs:
                 key += "_"
-            if isinstance(action, NodeAction):
-                module = _module(action)
-                cmd = [sys.executable, "-m", module, *action.args,
-                       *action.ros_arguments(_params_files(action, tmp))]
-            else:
-                cmd = list(action.cmd)
-            procs[key] = _popen(cmd, action.output, node_env)
+            procs[key] = _popen(_start_command(action, tmp), action.output, node_env,
+                                stdout_to_stderr)
             if action.on_exit_shutdown:
                 shutdown_on.add(key)
-            if isinstance(action, NodeAction) and action.executable == "recorder":
-                recorders.append(key)
-        while not _Stop.requested:
-            if any(procs[k].poll() is not None for k in shutdown_on):
+            stage = _stage_of(action)
+            names = STOP_STAGES[stage]
+            order = names.index(action.executable) if isinstance(action, NodeAction) and (
+                action.executable in names) else 0
+            stages[stage].append((order, key))
+        while not _Stop.reason:
+            finished = [k for k in shutdown_on if procs[k].poll() is not None]
+            if finished:
+                reason = f"{finished[0]} exited with {_exit_text(procs[finished[0]].returncode)}"
+                if procs[finished[0]].returncode == 0:
+                    reason = f"{finished[0]} finished"
                 break
             # A node that fails (exit code != 0) takes the graph down: nothing downstream of
             # it can run (a lock-step plant would only wait for its startup timeout).
             failed = [k for k, p in procs.items() if p.poll() not in (None, 0)]
             if failed:
-                print(f"ERROR: {failed} exited with {[procs[k].returncode for k in failed]}; "
-                      "stopping the graph", file=sys.stderr)
+                reason = ", ".join(f"{k} exited with {_exit_text(procs[k].returncode)}"
+                                   for k in failed)
+                _say(f"ERROR: {reason}; stopping the graph")
                 break
             if all(p.poll() is not None for p in procs.values()):
+                reason = "every process exited"
                 break
             if timeout_s is not None and time.monotonic() - start > timeout_s:
                 timed_out = True
+                reason = f"timeout ({timeout_s:g} s)"
                 break
             if time.monotonic() >= next_sample:
                 for key, proc in procs.items():
@@ -238,15 +417,21 @@ def _run_multi(
                         cpu[key] = used
                 samples.append((time.monotonic() - start, dict(cpu)))
                 next_sample = time.monotonic() + 0.25
-            time.sleep(0.02)
+            _pause(_POLL_S)
     finally:
-        _stop_processes(procs, grace_s, first=recorders)
+        reason = reason or _Stop.reason or "error in the launcher"
+        ordered = [[k for _, k in sorted(stage)] for stage in stages]
+        stop_s = _stop_processes(procs, grace_s, ordered,
+                                 (min(grace_s, ACTUATION_GRACE_S),), (ACTUATION_HOLD_S,))
     codes = {k: int(p.returncode) if p.returncode is not None else -9 for k, p in procs.items()}
     # A process stopped by our SIGINT that exits -2 (no handler) counts as a clean stop.
     bad = {k: c for k, c in codes.items() if c not in (0, -signal.SIGINT)}
+    # failed: exited non-zero on its own, not when the launcher stopped it
+    failed = [k for k in bad if k not in stop_s]
     paths = merge_paths(read_path_reports(reports).values()) if reports.is_dir() else {}
     return LaunchResult(
-        1 if (bad or timed_out) else 0, codes, timed_out, cpu, tuple(samples), paths
+        1 if (bad or timed_out) else 0, codes, timed_out, cpu, tuple(samples), paths,
+        reason, tuple(failed), dict(sorted(stop_s.items(), key=lambda item: item[1])),
     )
 
 
@@ -264,15 +449,20 @@ def _run_single(
     sampling = threading.Event()
     nodes: list[GraphNode] = []
     stop_nodes: list[GraphNode] = []
+    stop_names: list[str] = []
     codes: dict[str, int] = {}
     paths: dict[str, str] = {}
     context_ok = False
     try:
+        # The executables first, before rclpy starts any thread (their preexec_fn runs
+        # between fork and exec); they are stopped after the nodes.
+        for action in description.actions:
+            if isinstance(action, ExecutableAction):
+                procs[action.name] = _popen(action.cmd, action.output)
         rclpy.init(args=["mreseat_launch"], signal_handler_options=SignalHandlerOptions.NO)
         context_ok = True
         for action in description.actions:
             if isinstance(action, ExecutableAction):
-                procs[action.name] = _popen(action.cmd, action.output)
                 continue
             module = importlib.import_module(_module(action))
             cli_args = action.ros_arguments(_params_files(action, tmp))
@@ -280,32 +470,41 @@ def _run_single(
             nodes.append(node)
             if action.on_exit_shutdown:
                 stop_nodes.append(node)
+                stop_names.append(node.get_name())
         names = [node.get_name() for node in nodes]
         sampler = threading.Thread(target=_sample_self, args=(samples, sampling), daemon=True)
         sampler.start()
+        # every node's fail-safe (0 A) at once when spinning stops, then the recorder drains
         spin_nodes(
             nodes,
             stop_nodes=stop_nodes,
             timeout_s=timeout_s,
-            should_stop=lambda: _Stop.requested,
+            should_stop=lambda: _Stop.reason,
         )
         for name, node in zip(names, nodes, strict=True):
             codes[name] = 1 if getattr(node, "failed", "") else 0
         paths = merge_paths(node.paths for node in nodes)
     finally:
         sampling.set()
-        _stop_processes(procs, grace_s)
+        stop_s = _stop_processes(procs, grace_s)
         codes.update({k: int(p.returncode or 0) for k, p in procs.items()})
         if context_ok:
             rclpy.try_shutdown()
     timed_out = bool(stop_nodes) and not all(n.done.done() for n in stop_nodes) and (
-        not _Stop.requested
+        not _Stop.reason
     )
+    if _Stop.reason:
+        reason = _Stop.reason
+    elif timed_out:
+        reason = f"timeout ({timeout_s:g} s)" if timeout_s is not None else "timeout"
+    else:
+        reason = ", ".join(f"{name} finished" for name in stop_names) or "finished"
     bad = any(c not in (0, -signal.SIGINT) for c in codes.values())
     usage = resource.getrusage(resource.RUSAGE_SELF)
     cpu = {"all_nodes": usage.ru_utime + usage.ru_stime}
+    failed = tuple(k for k, c in codes.items() if c not in (0, -signal.SIGINT))
     return LaunchResult(1 if (bad or timed_out) else 0, codes, timed_out, cpu, tuple(samples),
-                        paths)
+                        paths, reason, failed, stop_s)
 
 
 def _sample_self(samples: list[tuple[float, dict[str, float]]], stop: threading.Event) -> None:

@@ -9,8 +9,10 @@
 - :mod:`.spin`: the executor, the busy loop, clean stop and drain, a node process's
   ``main()``;
 - :mod:`.path_report`: the nodes' implementation paths carried to the launcher's summary
-  (no rclpy import).
+  (no rclpy import);
+- :mod:`.parent_watch`: a process whose parent (the launcher) dies stops itself: the
+  parent-death signal and the parent check (no rclpy import).
 
-Nothing is re-exported here: importing :mod:`.timer_slack` or :mod:`.path_report` must not
-load rclpy.
+Nothing is re-exported here: importing :mod:`.timer_slack`, :mod:`.path_report` or
+:mod:`.parent_watch` must not load rclpy.
 """

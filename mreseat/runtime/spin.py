@@ -1,13 +1,27 @@
 """Spinning the graph's nodes: the executor, the busy loop, clean stop and drain, ``main()``.
 
-- :func:`spin_nodes` runs nodes on the ``EventsExecutor`` until a stop node is done or
-  SIGINT/SIGTERM arrives, drains in-flight messages (so the recorder loses nothing) and closes
-  every node. When a node wants the busy loop (the plant's ``realtime_pacing: busy``) it polls
-  the executor without sleeping and runs the nodes' deferred work in the loop's idle window.
+- :func:`spin_nodes` runs nodes on the ``EventsExecutor`` until a stop node is done, a
+  signal (SIGINT, SIGTERM, SIGHUP) arrives or the parent process died, brings every node to
+  its fail-safe state (0 A), drains in-flight messages (so the recorder loses nothing) and
+  closes every node. When a node wants the busy loop (the plant's ``realtime_pacing: busy``)
+  it polls the executor without sleeping and runs the nodes' deferred work in the loop's idle
+  window.
 - :func:`run_node` is the ``main()`` of a one-node process: synchronous publishing and the
-  timer slack set before ``rclpy.init``, our own signal handlers, the exit code, and the
+  timer slack set before ``rclpy.init``, the parent-death signal
+  (:mod:`mreseat.runtime.parent_watch`), our own signal handlers, the exit code, and the
   node's implementation paths written for the launcher
   (:mod:`mreseat.runtime.path_report`).
+
+Bounded times of a stop (a signal, the parent's death, the run's end):
+
+- the stop is seen within :data:`STOP_POLL_S` (10 ms) of the signal, or of the parent's
+  death;
+- every node's fail-safe: :data:`FAIL_SAFE_MAX_S` (0.5 s) at most;
+- a finished stop node's writers linger ``linger_s`` (the plant: 1 s; not after a signal);
+- the recorder drains until the graph has been quiet for ``drain_idle_s`` (1 s), at most
+  ``drain_max_s`` (4 s); after the parent's death only :data:`ORPHAN_DRAIN_IDLE_S` /
+  :data:`ORPHAN_DRAIN_MAX_S` (0.1 s / 0.4 s), since every other node stops at the same time
+  and an orphaned process must be gone within 1 s.
 """
 
 from __future__ import annotations
@@ -27,6 +41,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import ok, try_shutdown
 
 from mreseat.runtime.graph_node import GraphNode, IdleJobs
+from mreseat.runtime.parent_watch import ParentWatch
 from mreseat.runtime.path_report import write_path_report
 from mreseat.runtime.scheduling import thread_is_fifo
 from mreseat.runtime.timer_slack import reduce_timer_slack
@@ -35,6 +50,9 @@ from mreseat_core.errors import MreseatError, ParameterError
 __all__ = [
     "FAIL_SAFE_MAX_S",
     "IDLE_JOB_MAX_WAIT_S",
+    "ORPHAN_DRAIN_IDLE_S",
+    "ORPHAN_DRAIN_MAX_S",
+    "STOP_POLL_S",
     "make_executor",
     "prefer_synchronous_publishing",
     "run_node",
@@ -48,6 +66,18 @@ IDLE_JOB_MAX_WAIT_S = 0.05
 FAIL_SAFE_MAX_S = 0.5
 """How long [s] a stop keeps spinning for the nodes to reach their fail-safe state (0 A)
 before the recorder is drained and the nodes closed, whether they reached it or not."""
+
+STOP_POLL_S = 0.01
+"""The spin loop checks for a stop (signal, parent death, timeout, done) at least this often
+[s]: the longest the executor waits before returning to the loop. A signal's Python handler
+runs when the main thread next runs Python code, so a stop is seen within this long."""
+
+ORPHAN_DRAIN_IDLE_S = 0.1
+"""After the parent's death the recorder drains until quiet for this long [s] (not 1 s)."""
+
+ORPHAN_DRAIN_MAX_S = 0.4
+"""... and at most this long [s]: with the fail-safe and the bag's close, an orphaned node
+process is gone within 1 s of its launcher."""
 
 
 def prefer_synchronous_publishing() -> None:
@@ -68,20 +98,25 @@ def make_executor() -> Executor:
     return EventsExecutor()
 
 
-_STOP = {"requested": False}
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+"""Each stops a node process cleanly. SIGHUP too: a node run from a terminal that closes;
+the launcher's own nodes run in their own sessions and never get the terminal's SIGHUP."""
+
+_STOP: dict[str, str] = {}
+"""``{"reason": "signal SIGINT"}`` once a stop signal arrived."""
 
 
 def _install_signal_handlers() -> None:
     def handler(signum: int, frame: types.FrameType | None) -> None:
-        _STOP["requested"] = True
+        _STOP.setdefault("reason", f"signal {signal.Signals(signum).name}")
 
-    signal.signal(signal.SIGINT, handler)
-    signal.signal(signal.SIGTERM, handler)
+    for signum in _STOP_SIGNALS:
+        signal.signal(signum, handler)
 
 
 def stop_requested() -> bool:
-    """True once SIGINT or SIGTERM arrived (our handlers, not rclpy's)."""
-    return _STOP["requested"]
+    """True once SIGINT, SIGTERM or SIGHUP arrived (our handlers, not rclpy's)."""
+    return "reason" in _STOP
 
 
 def spin_nodes(
@@ -91,14 +126,19 @@ def spin_nodes(
     drain_idle_s: float = 1.0,
     drain_max_s: float = 4.0,
     timeout_s: float | None = None,
-    should_stop: Callable[[], bool] | None = None,
+    should_stop: Callable[[], bool | str] | None = None,
+    parent: ParentWatch | None = None,
 ) -> None:
     """Spin ``nodes`` until every node in ``stop_nodes`` is done or a signal arrives.
 
-    Then, if any node wants to drain (the recorder), keep spinning until no message arrived
+    Then every node's :meth:`~GraphNode.enter_fail_safe` (at most :data:`FAIL_SAFE_MAX_S`),
+    and, if any node wants to drain (the recorder), keep spinning until no message arrived
     for ``drain_idle_s`` (at most ``drain_max_s``), and finally close every node.
-    ``timeout_s`` bounds the main phase in wall seconds; ``should_stop`` is polled every
-    0.1 s as another stop condition.
+    ``timeout_s`` bounds the main phase in wall seconds; ``should_stop`` is polled at least
+    every :data:`STOP_POLL_S` as another stop condition (a non-empty string it returns is the
+    reason given to the fail-safe); so is ``parent`` (:meth:`ParentWatch.died`: the launcher
+    is gone, and the drain is cut to :data:`ORPHAN_DRAIN_IDLE_S` /
+    :data:`ORPHAN_DRAIN_MAX_S`).
 
     When a node :meth:`~GraphNode.wants_busy_loop`, the main phase polls the executor
     without sleeping (``spin_once(timeout_sec=0)``) and calls the :meth:`~GraphNode.poll`
@@ -124,31 +164,30 @@ def spin_nodes(
             "it never sleeps and can starve the process's DDS threads; use a default "
             "priority with realtime_pacing: busy"
         )
+    reason = ""
     try:
-        while not stop_requested() and ok():
-            if should_stop is not None and should_stop():
-                break
-            if timeout_s is not None and time.monotonic() - start_s > timeout_s:
-                break
-            if stop_nodes and all(n.done.done() for n in stop_nodes):
-                break
+        while not (reason := _stop_reason(stop_nodes, start_s, timeout_s, should_stop, parent)):
             pending = next((n.done for n in stop_nodes if not n.done.done()), None)
             if busy and not all(n.done.done() for n in busy):
-                _spin_busy(executor, nodes, busy, idle_jobs, 0.1)
+                _spin_busy(executor, nodes, busy, idle_jobs, STOP_POLL_S)
                 continue
             _end_busy_loop(nodes, idle_jobs)
             if pending is None:
-                executor.spin_once(timeout_sec=0.1)
+                executor.spin_once(timeout_sec=STOP_POLL_S)
             else:
-                executor.spin_until_future_complete(pending, timeout_sec=0.1)
+                executor.spin_until_future_complete(pending, timeout_sec=STOP_POLL_S)
         _end_busy_loop(nodes, idle_jobs)
-        _reach_fail_safe(executor, nodes, _stop_reason(stop_nodes))
+        if parent is not None and parent.died():  # every other node is stopping too
+            drain_idle_s = min(drain_idle_s, ORPHAN_DRAIN_IDLE_S)
+            drain_max_s = min(drain_max_s, ORPHAN_DRAIN_MAX_S)
+        _reach_fail_safe(executor, nodes, reason)
         # A finished node keeps its writers alive a little (the plant: 1 s), so a lagging
         # reader, e.g. a recorder in another process, still gets or re-requests the last
         # samples; FastDDS drops what is unread when the writing process goes away.
         linger_s = max((n.linger_s for n in stop_nodes if n.done.done()), default=0.0)
         linger_end = time.monotonic() + linger_s
-        while time.monotonic() < linger_end and ok() and not stop_requested():
+        while (time.monotonic() < linger_end and ok() and not stop_requested()
+               and not (parent is not None and parent.died())):
             executor.spin_once(timeout_sec=0.05)
         drainers = [n for n in nodes if n.wants_drain()]
         if drainers and ok():
@@ -171,12 +210,23 @@ def spin_nodes(
             node.destroy_node()
 
 
-def _stop_reason(stop_nodes: Sequence[GraphNode]) -> str:
+def _stop_reason(stop_nodes: Sequence[GraphNode], start_s: float, timeout_s: float | None,
+                 should_stop: Callable[[], bool | str] | None,
+                 parent: ParentWatch | None) -> str:
+    """Why spinning must stop now ("" = go on): the reason given to the fail-safe."""
+    if parent is not None and parent.died():
+        return parent.describe() + (f" ({_STOP['reason']})" if stop_requested() else "")
     if stop_requested():
-        return "stop requested (signal)"
+        return f"stop requested ({_STOP['reason']})"
+    if not ok():
+        return "the rclpy context was shut down"
+    if should_stop is not None and (wanted := should_stop()):
+        return wanted if isinstance(wanted, str) else "stop requested"
+    if timeout_s is not None and time.monotonic() - start_s > timeout_s:
+        return f"timeout ({timeout_s:g} s)"
     if stop_nodes and all(n.done.done() for n in stop_nodes):
         return "run finished"
-    return "stopped (timeout or stop condition)"
+    return ""
 
 
 def _reach_fail_safe(executor: Executor, nodes: Sequence[GraphNode], reason: str) -> None:
@@ -230,9 +280,15 @@ def run_node(factory: Callable[[], GraphNode], args: Sequence[str] | None = None
     Returns 0 on success, 2 on invalid parameters, 1 on another mreseat error. The node's
     :attr:`~GraphNode.paths` are written for the launcher when it asked for them
     (:func:`~mreseat.runtime.path_report.write_path_report`).
+
+    SIGINT, SIGTERM and SIGHUP stop the node cleanly (fail-safe, drain, close). The process
+    gets SIGTERM when its parent dies (``PR_SET_PDEATHSIG``), and a parent that died before
+    that was armed shows at the first stop check (:class:`ParentWatch`): an orphaned node
+    process stops within :data:`STOP_POLL_S` and is gone within 1 s.
     """
     prefer_synchronous_publishing()
     reduce_timer_slack()  # before rclpy.init: the DDS threads inherit it
+    parent = ParentWatch.start()
     rclpy.init(args=list(args) if args is not None else None,
                signal_handler_options=SignalHandlerOptions.NO)
     _install_signal_handlers()
@@ -244,7 +300,7 @@ def run_node(factory: Callable[[], GraphNode], args: Sequence[str] | None = None
             return 2
         name, paths = node.get_fully_qualified_name(), dict(node.paths)
         try:
-            spin_nodes([node], stop_nodes=[node])
+            spin_nodes([node], stop_nodes=[node], parent=parent)
         finally:
             write_path_report(name, paths | node.paths)
         return 0

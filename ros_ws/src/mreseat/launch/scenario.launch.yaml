@@ -77,6 +77,7 @@ launch:
     - {name: summary_path, value: "'$(var summary_path)'"}
     remap:
     - {from: coil/current, to: $(var coil_current_topic)}
+    - {from: coil/current_cmd, to: $(var coil_command_topic)}  # real time: its command monitor
 
 - node:
     pkg: mreseat
