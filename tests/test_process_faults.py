@@ -372,7 +372,7 @@ from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64
 from mreseat_msgs_py.qos import qos_profile
-from mreseat_msgs_py.topics import COIL_CURRENT_CMD
+from mreseat_msgs_py.topics import COIL_CURRENT, COIL_CURRENT_CMD
 rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
 stop = []
 for signum in (signal.SIGINT, signal.SIGTERM):
@@ -383,6 +383,9 @@ clock = time.monotonic_ns
 node.create_subscription(Float64, COIL_CURRENT_CMD.name,
                          lambda m: out.write(f"{clock()} {m.data!r}\\n"),
                          qos_profile(COIL_CURRENT_CMD))
+node.create_subscription(Float64, COIL_CURRENT.name,
+                         lambda m: out.write(f"{clock()} {m.data!r} current\\n"),
+                         qos_profile(COIL_CURRENT))
 executor = EventsExecutor()
 executor.add_node(node)
 last_flush = time.monotonic()
@@ -397,11 +400,13 @@ rclpy.try_shutdown()
 """
 
 
-def _commands(path: Path) -> list[tuple[int, float]]:
+def _commands(path: Path, kind: int = 2) -> list[tuple[int, float]]:
+    """The monitor's ``(CLOCK_MONOTONIC ns, A)`` rows: commands (2 fields) or measured
+    currents of the coil driver (``kind=3``: tagged ``current``)."""
     rows = []
     for line in path.read_text().splitlines():
         parts = line.split()
-        if len(parts) == 2:
+        if len(parts) == kind and (kind == 2 or parts[2] == "current"):
             rows.append((int(parts[0]), float(parts[1])))
     return rows
 
@@ -514,6 +519,11 @@ def _check_stop(graph: _Graph, nodes: dict[int, str], signame: str, sent_ns: int
     times["last_command_ms"] = (after[-1][0] - sent_ns) / 1e6 if after else 0.0
     times["last_nonzero_command_ms"] = (nonzero[-1] - sent_ns) / 1e6 if nonzero else 0.0
     times["ends_on_0A"] = float(bool(after) and after[-1][1] == 0.0)
+    # the coil driver's measured current: the coil itself at 0 A
+    currents = [(t, v) for t, v in _commands(graph.log, 3) if t >= sent_ns]
+    live = [t for t, v in currents if v != 0.0]
+    times["last_nonzero_current_ms"] = (live[-1] - sent_ns) / 1e6 if live else 0.0
+    times["current_ends_on_0A"] = float(bool(currents) and currents[-1][1] == 0.0)
     return times
 
 
@@ -544,6 +554,7 @@ def test_a_stop_signal_stops_the_actuation_first_and_the_recorder_last(
     assert (tmp_path / "stopped" / "metadata.yaml").is_file()
     if time_mode == "realtime":  # the target: 0 A within 50 ms of Ctrl-C
         assert times["last_nonzero_command_ms"] <= 50.0, times
+        assert times["last_nonzero_current_ms"] <= 50.0, times
 
 
 @ros
