@@ -288,13 +288,13 @@ class ControllerNode(GraphNode):
             return
         self._commanding = False
         self._fail_safe_reason = reason
+        self._send_fail_safe()  # first: a log call can take milliseconds
+        if self.fail_safe_commands < FAIL_SAFE_COMMANDS:
+            self._fail_safe_timer.reset()
         self.get_logger().info(
             f"fail-safe ({reason}): commanding 0 A on {self._pub.topic_name!r} "
             f"{FAIL_SAFE_COMMANDS} times, {1e3 * self._dt_s:g} ms apart; no further commands"
         )
-        self._send_fail_safe()
-        if self.fail_safe_commands < FAIL_SAFE_COMMANDS:
-            self._fail_safe_timer.reset()
 
     def _send_fail_safe(self) -> None:
         if self.fail_safe_commands < FAIL_SAFE_COMMANDS:
