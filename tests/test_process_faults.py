@@ -415,7 +415,7 @@ class _Graph:
     """The scenario graph under ``mreseat launch`` with a command monitor beside it."""
 
     def __init__(self, tmp_path: Path, args: dict[str, Any], launch_file: str = (
-            "scenario.launch.yaml"), monitor: bool = True) -> None:
+            "scenario.launch.yaml"), monitor: bool = True, single_process: bool = False) -> None:
         self.tmp = tmp_path
         self.marker = uuid.uuid4().hex
         self.env = ros_env()
@@ -425,7 +425,8 @@ class _Graph:
             self.log.write_text("")
             self.monitor = start([sys.executable, "-c", _MONITOR, str(self.log)], self.env)
         argv = [str(LAUNCH_DIR / launch_file), *(f"{k}:={v}" for k, v in args.items()),
-                "--json", "--timeout-s", "150"]
+                "--json", "--timeout-s", "150", *(["--single-process"] if single_process else [])]
+        self.single_process = single_process
         self.launcher = _start_launcher(argv, self.env, tmp_path, self.marker)
 
     def wait_running(self, commands: int = 300) -> dict[int, str]:
@@ -436,7 +437,7 @@ class _Graph:
 
         assert wait_for(running, 90), self.stderr()
         nodes = {p: _role(c) for p, c in _children(self.marker, self.launcher).items()}
-        assert sorted(nodes.values()) == sorted(ROLES), nodes
+        assert sorted(nodes.values()) == ([] if self.single_process else sorted(ROLES)), nodes
         return nodes
 
     def stderr(self) -> str:
@@ -617,3 +618,32 @@ def test_hil_real_time_with_a_real_driver_measures_the_command_latency(tmp_path:
     for key in ("command_latency_p50_s", "command_latency_p99_s"):
         assert math.isfinite(summary[key]), summary
         assert 0.0 < summary[key] < 0.5
+
+
+@ros
+@pytest.mark.ros
+@pytest.mark.slow
+@pytest.mark.parametrize("signame", ["SIGINT", "SIGHUP"])
+def test_single_process_stops_on_a_signal_with_0_a_first(tmp_path: Path, signame: str) -> None:
+    """--single-process, real time: SIGINT or SIGHUP to the one process: every node's
+    fail-safe in the same executor, then the recorder drains; rc 0, the bag is closed, no
+    command but 0 A arrives 50 ms after the signal."""
+    with _graph(tmp_path, _run_args(tmp_path, "realtime", "single"),
+                single_process=True) as graph:
+        graph.wait_running()
+        sent_ns = time.monotonic_ns()
+        os.kill(graph.launcher.pid, getattr(signal, signame))
+        assert graph.launcher.wait(30) == 0, graph.stderr()
+        exited_ms = (time.monotonic_ns() - sent_ns) / 1e6
+        if graph.monitor is not None:
+            stop(graph.monitor)
+            graph.monitor = None
+        summary = graph.summary()
+        assert summary["stop_reason"] == f"signal {signame}"
+        after = [(t, v) for t, v in _commands(graph.log) if t >= sent_ns]
+        nonzero = [t for t, v in after if v != 0.0]
+        last_ms = (nonzero[-1] - sent_ns) / 1e6 if nonzero else 0.0
+        print(f"single-process {signame}: last non-zero command {last_ms:.1f} ms, "
+              f"process exit {exited_ms:.0f} ms")
+    assert (tmp_path / "single" / "metadata.yaml").is_file()
+    assert last_ms <= 50.0

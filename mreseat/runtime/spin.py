@@ -18,6 +18,8 @@ Bounded times of a stop (a signal, the parent's death, the run's end):
   death;
 - every node's fail-safe: :data:`FAIL_SAFE_MAX_S` (0.5 s) at most;
 - a finished stop node's writers linger ``linger_s`` (the plant: 1 s; not after a signal);
+- with several nodes in the process, the ones that do not drain are closed (the plant's
+  stepping stops) before the drain;
 - the recorder drains until the graph has been quiet for ``drain_idle_s`` (1 s), at most
   ``drain_max_s`` (4 s); after the parent's death only :data:`ORPHAN_DRAIN_IDLE_S` /
   :data:`ORPHAN_DRAIN_MAX_S` (0.1 s / 0.4 s), since every other node stops at the same time
@@ -165,6 +167,7 @@ def spin_nodes(
             "priority with realtime_pacing: busy"
         )
     reason = ""
+    closed: list[GraphNode] = []
     try:
         while not (reason := _stop_reason(stop_nodes, start_s, timeout_s, should_stop, parent)):
             pending = next((n.done for n in stop_nodes if not n.done.done()), None)
@@ -191,6 +194,14 @@ def spin_nodes(
             executor.spin_once(timeout_sec=0.05)
         drainers = [n for n in nodes if n.wants_drain()]
         if drainers and ok():
+            # One process, several nodes (--single-process): the others stop working first
+            # (the plant's stepping: its pacing thread, its timers), as the launcher stops
+            # the recorder's process last, so the drain sees the graph go quiet.
+            for node in nodes:
+                if node not in drainers:
+                    _close(node)
+                    closed.append(node)
+                    executor.remove_node(node)
             start = time.monotonic()
             while time.monotonic() - start < drain_max_s:
                 executor.spin_once(timeout_sec=0.05)
@@ -201,13 +212,18 @@ def spin_nodes(
         if ok():  # an exception skipped the fail-safe above: still end on 0 A
             _reach_fail_safe(executor, nodes, "error while spinning")
         for node in nodes:
-            try:
-                node.close()
-            except Exception as err:
-                print(f"ERROR: closing {node.get_name()}: {err}", file=sys.stderr)
+            if node not in closed:
+                _close(node)
         executor.shutdown()
         for node in nodes:
             node.destroy_node()
+
+
+def _close(node: GraphNode) -> None:
+    try:
+        node.close()
+    except Exception as err:
+        print(f"ERROR: closing {node.get_name()}: {err}", file=sys.stderr)
 
 
 def _stop_reason(stop_nodes: Sequence[GraphNode], start_s: float, timeout_s: float | None,
