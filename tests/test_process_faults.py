@@ -33,9 +33,9 @@ import pytest
 import yaml
 from _ros_harness import LAUNCH_DIR, ROOT, ros_env, start, stop, wait_for
 
-from mreseat.cli.launch import strict_json
 from mreseat.launcher.run import _popen, _stop_processes
 from mreseat.runtime.parent_watch import PARENT_PID_ENV, child_preexec
+from mreseat_core.strict_json import strict_json
 
 MARKER_ENV = "MRESEAT_FAULT_MARKER"
 ROLES = ("plant", "controller", "coil_driver", "excitation", "recorder")

@@ -9,11 +9,12 @@ graph, or of one scalar field of any bag (``--topic``/``--field``, resampled to 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 import numpy as np
 from numpy.typing import NDArray
+
+from mreseat_core.strict_json import strict_json
 
 __all__ = ["command_evaluate", "command_info", "register"]
 
@@ -24,7 +25,7 @@ def command_info(args: argparse.Namespace) -> int:
 
     info = bag_info(args.bag)
     if args.json:
-        print(json.dumps(info))
+        print(strict_json(info))
         return 0
     print(f"{info['path']}: {info['message_count']} messages, {info['duration_s']:.3f} s")
     for topic, entry in sorted(info["topics"].items()):
@@ -55,7 +56,7 @@ def command_evaluate(args: argparse.Namespace) -> int:
         for name, values in signals.items()
     }
     if args.json:
-        print(json.dumps({"bag": str(args.bag), "fs_hz": fs_hz, "weighting": "Wk",
+        print(strict_json({"bag": str(args.bag), "fs_hz": fs_hz, "weighting": "Wk",
                           "signals": results}))
         return 0
     print(f"{args.bag} (Wk, {fs_hz:g} Hz)")

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 import numpy as np
 
+from mreseat_core.strict_json import strict_json
 from mreseat_plant.models.human import (
     HumanParameters,
     apparent_mass,
@@ -51,7 +51,7 @@ def command(args: argparse.Namespace) -> int:
         for f, s, d, a in zip(freq, sth, dpm, am, strict=True)
     ]
     if args.json:
-        print(json.dumps(rows, indent=2))
+        print(strict_json(rows, indent=2))
         return 0
     out = sys.stdout
     out.write(f"{'f [Hz]':>8} {'|STH|':>8} {'STH deg':>8} {'|DPM| [Ns/m]':>13} "

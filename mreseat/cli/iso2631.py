@@ -15,7 +15,6 @@ branch in :func:`load_signal` returning a :class:`~mreseat_iso2631.sources.Sampl
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 
@@ -24,6 +23,7 @@ import numpy as np
 from mreseat.bags import is_bag_path, read_bag_signal
 from mreseat_core.comparison import ComparisonRow, write_rows
 from mreseat_core.errors import ParameterError
+from mreseat_core.strict_json import strict_json
 from mreseat_iso2631.digital import digital_error, minimum_sample_rate_hz
 from mreseat_iso2631.evaluation import evaluate
 from mreseat_iso2631.sources import SampledSignal, read_csv_signal
@@ -135,7 +135,7 @@ def command_weights(args: argparse.Namespace) -> int:
         rows.extend({"weighting": name, "frequency_hz": float(f), "factor": float(w)}
                     for f, w in zip(freq, factors, strict=True))
     if args.json:
-        print(json.dumps(rows, indent=2))
+        print(strict_json(rows, indent=2))
         return 0
     print(f"{'weighting':<10} {'f [Hz]':>10} {'factor':>10}")
     for row in rows:
@@ -149,7 +149,7 @@ def command_evaluate(args: argparse.Namespace) -> int:
     result = evaluate(signal.accel_m_per_s2, signal.fs_hz, args.weighting, tau_s=args.tau,
                       running=args.running, discard_s=args.discard)
     if args.json:
-        print(json.dumps(result.summary(), indent=2))
+        print(strict_json(result.summary(), indent=2))
         return 0
     print(f"source        {signal.source} ({signal.accel_m_per_s2.size} samples at "
           f"{signal.fs_hz:g} Hz, {result.duration_s:g} s evaluated)")
@@ -179,7 +179,7 @@ def command_filter_error(args: argparse.Namespace) -> int:
                          "at_freq_hz": e.at_freq_hz,
                          "max_phase_error_deg": e.max_phase_error_deg})
     if args.json:
-        print(json.dumps(rows, indent=2))
+        print(strict_json(rows, indent=2))
         return 0
     print(f"{'weighting':<10} {'fs [Hz]':>8} {'band [Hz]':>12} {'max err %':>10} "
           f"{'max err dB':>11} {'at [Hz]':>8} {'phase deg':>10}")

@@ -14,16 +14,14 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
-import math
 import sys
-from collections.abc import Mapping
 from typing import Any
 
 from mreseat.launcher.description import resolve_launch_file
 from mreseat_core.errors import ConfigError
+from mreseat_core.strict_json import strict_json
 
-__all__ = ["command", "register", "strict_json"]
+__all__ = ["command", "register"]
 
 
 def _overrides(items: list[str]) -> dict[str, str]:
@@ -37,22 +35,6 @@ def _overrides(items: list[str]) -> dict[str, str]:
     return out
 
 
-def _finite(value: Any) -> Any:
-    """``value`` with every non-finite float (NaN, inf) replaced by None, recursively."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, Mapping):
-        return {str(k): _finite(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
-    return value
-
-
-def strict_json(document: Any) -> str:
-    """``document`` as one line of strict JSON (RFC 8259): NaN and infinities become null."""
-    return json.dumps(_finite(document), allow_nan=False)
-
-
 def command(args: argparse.Namespace) -> int:
     """Run the launch file; return 0 when every process exited cleanly, else 1."""
     from mreseat.launcher.description import parse_launch_file
@@ -61,7 +43,7 @@ def command(args: argparse.Namespace) -> int:
     path = resolve_launch_file(args.launch_file)
     description = parse_launch_file(path, _overrides(args.arguments))
     if args.show_args:
-        print(json.dumps(dict(description.arguments), indent=2))
+        print(strict_json(dict(description.arguments), indent=2))
         return 0
     result = run_launch(
         description, single_process=args.single_process, timeout_s=args.timeout_s,

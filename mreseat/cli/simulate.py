@@ -9,11 +9,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from mreseat_control.registry import controller_names, controller_options, make_controller
 from mreseat_core.errors import ParameterError
+from mreseat_core.strict_json import strict_json
 from mreseat_plant.excitation.profiles import EXCITATION_NAMES, make_excitation
 from mreseat_plant.simulation.coil import CoilDriverParameters
 from mreseat_plant.simulation.config import SimulationConfig
@@ -96,7 +96,7 @@ def command(args: argparse.Namespace) -> int:
         "metrics": metrics.as_dict(),
     }
     if args.json:
-        print(json.dumps(doc, indent=2))
+        print(strict_json(doc, indent=2))
         return 0
     out = sys.stdout
     out.write(f"excitation {doc['excitation']}, controller {controller.name}, "

@@ -11,12 +11,12 @@ a line.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from tqdm import tqdm
 
 from mreseat.cli.groups import add_group
+from mreseat_core.strict_json import strict_json
 
 __all__ = ["TRAIN_CHILDREN", "command_psofnn", "register", "register_psofnn"]
 
@@ -83,7 +83,7 @@ def command_psofnn(args: argparse.Namespace) -> int:
     path = save_parameters(args.out, params)
     print(f"wrote {path}", file=sys.stderr)
     if args.json:
-        print(json.dumps(params.to_dict(), indent=2))
+        print(strict_json(params.to_dict(), indent=2))
     else:
         t = params.training
         print(f"alpha = {params.fnn.alpha_m_per_s2:.4f} m/s^2 (thesis 3.1810), "

@@ -50,7 +50,6 @@ state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the la
 
 from __future__ import annotations
 
-import json
 import sys
 import threading
 import time
@@ -74,6 +73,7 @@ from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
 from mreseat_core.errors import MessageError, ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
+from mreseat_core.strict_json import strict_json
 from mreseat_msgs_py.conversions import (
     SuspensionState,
     accel_to_msg,
@@ -478,7 +478,7 @@ class PlantNode(GraphNode):
         if self.params.summary_path:
             path = Path(self.params.summary_path)
             path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(self.summary(), indent=2))
+            path.write_text(strict_json(self.summary(), indent=2))
         self.done.set_result(not error)
 
     def close(self) -> None:
