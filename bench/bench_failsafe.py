@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import math
 import os
 import random
@@ -49,6 +48,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench.machine import cpu_times, steal_share  # noqa: E402
+from bench.result_table import ResultTable  # noqa: E402
 
 CMD_TOPIC = "/bench_fs/setpoint_a"
 CUR_TOPIC = "/bench_fs/current_a"
@@ -252,11 +252,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    rows: list[dict[str, Any]] = []
-
-    def row(name: str, value: float, unit: str, target: str, ok: bool | None) -> None:
-        rows.append({"benchmark": name, "value": value, "unit": unit, "target": target,
-                     "pass": ok})
+    table = ResultTable()
+    row = table.row
 
     for model, slew in (("ideal", math.inf), ("lag", SLEW_A_PER_S)):
         result = _losses(model, args.n, args.current_a, args.on_s)
@@ -293,16 +290,7 @@ def main(argv: list[str] | None = None) -> int:
         row(f"{label}: steal time", 100 * result["steal"], "%", "-", None)
     row("load average (1 min) at the end: other work on this machine", os.getloadavg()[0],
         "procs", "-", None)
-    if args.json:
-        print(json.dumps(rows))
-    else:
-        width = max(len(r["benchmark"]) for r in rows)
-        print(f"{'benchmark':<{width}}  {'value':>10}  unit     target    pass")
-        for r in rows:
-            ok = "-" if r["pass"] is None else ("yes" if r["pass"] else "NO")
-            print(f"{r['benchmark']:<{width}}  {r['value']:>10.4g}  {r['unit']:<7}  "
-                  f"{r['target']:<8}  {ok}")
-    return 0 if all(r["pass"] is not False for r in rows) else 1
+    return table.report(as_json=args.json)
 
 
 if __name__ == "__main__":

@@ -46,6 +46,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench.machine import cpu_times, steal_share  # noqa: E402
+from bench.result_table import ResultTable  # noqa: E402
 from mreseat.bags import bag_info  # noqa: E402
 
 LAUNCH = ROOT / "ros_ws" / "src" / "mreseat" / "launch" / "scenario.launch.yaml"
@@ -176,11 +177,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     lock_s = 5.0 if args.quick else args.lockstep_s
     rt_s = 10.0 if args.quick else args.realtime_s
-    rows: list[dict[str, Any]] = []
-
-    def row(name: str, value: float, unit: str, target: str, ok: bool | None) -> None:
-        rows.append({"benchmark": name, "value": value, "unit": unit, "target": target,
-                     "pass": ok})
+    table = ResultTable()
+    row = table.row
 
     # Level pre-warm: every current level of the plant is discretised before the run (the
     # same matrices, computed up front), so PSO-FNN's continuously varying current does not
@@ -266,16 +264,7 @@ def main(argv: list[str] | None = None) -> int:
                 p["steps"] >= round(rt_s * 1000) - 1)
             for node, cores in sorted(_steady_cpu(run["launch"], p["wall_s"]).items()):
                 row(f"real-time CPU, {label}, {node}", cores, "cores", "-", None)
-    if args.json:
-        print(json.dumps(rows))
-    else:
-        width = max(len(r["benchmark"]) for r in rows)
-        print(f"{'benchmark':<{width}}  {'value':>10}  unit     target    pass")
-        for r in rows:
-            ok = "-" if r["pass"] is None else ("yes" if r["pass"] else "NO")
-            print(f"{r['benchmark']:<{width}}  {r['value']:>10.4g}  {r['unit']:<7}  "
-                  f"{r['target']:<8}  {ok}")
-    return 0 if all(r["pass"] is not False for r in rows) else 1
+    return table.report(as_json=args.json)
 
 
 if __name__ == "__main__":

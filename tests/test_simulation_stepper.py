@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from test_simulation_engines import Replay, lockstep
 
 from mreseat_control.passive import PassiveController
 from mreseat_control.skyhook import SkyhookController
 from mreseat_core.errors import ParameterError, SimulationError
-from mreseat_core.interfaces import Measurement
 from mreseat_plant.excitation import FloorSample, harmonic, make_excitation
 from mreseat_plant.simulation import (
     CoilDriverParameters,
@@ -22,39 +22,6 @@ from mreseat_plant.simulation import (
 )
 
 
-class Replay:
-    """Open-loop controller returning a fixed command sequence (one per call)."""
-
-    name = "replay"
-
-    def __init__(self, commands: np.ndarray) -> None:
-        self.commands = commands
-        self.k = 0
-
-    def reset(self) -> None:
-        self.k = 0
-
-    def step(self, measurement: Measurement, dt_s: float) -> float:
-        value = float(self.commands[self.k])
-        self.k += 1
-        return value
-
-
-def _lockstep(exc, controller, config):  # type: ignore[no-untyped-def]
-    """What the ROS plant node does: one stepper call per sample, command from last outputs."""
-    stepper = PlantStepper(config=config, dt_s=exc.dt_s)
-    stepper.reset()
-    controller.reset()
-    rows, coil = [], []
-    command = 0.0
-    for sample in exc.samples():
-        out = stepper.step(sample, command)
-        rows.append(out.displacement_m + out.velocity_m_per_s)
-        coil.append(out.coil_current_a)
-        command = controller.step(out.measurement(), exc.dt_s)
-    return np.asarray(rows), np.asarray(coil)
-
-
 @pytest.mark.parametrize("config", [
     SimulationConfig(),
     SimulationConfig(control_delay_steps=1, coil=CoilDriverParameters()),
@@ -62,7 +29,8 @@ def _lockstep(exc, controller, config):  # type: ignore[no-untyped-def]
 ])
 def test_lockstep_stepper_equals_simulate(config: SimulationConfig) -> None:
     exc = make_excitation("bell412-noise", 1.0, 1000.0, seed=4)
-    states, coil = _lockstep(exc, SkyhookController(), config)
+    reference = lockstep(exc, SkyhookController(), config)
+    states, coil = reference["states"], reference["coil"]
     res = simulate(exc, SkyhookController(), config, engine="step")
     np.testing.assert_allclose(states, res.states, rtol=0, atol=1e-9 * np.abs(states).max())
     np.testing.assert_array_equal(coil, res.coil_current_a)
