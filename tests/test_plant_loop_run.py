@@ -28,6 +28,7 @@ class Settings:
     duration_s: float = 0.0
     initial_current_a: float = 0.0
     command_timeout_s: float = 2.0
+    first_reply_timeout_s: float = 10.0
     startup_timeout_s: float = 60.0
     startup_settle_s: float = 1.0
     floor_timeout_s: float = 10.0
@@ -256,12 +257,31 @@ def test_lockstep_without_a_working_command_monitor_names_both() -> None:
 
 
 def test_lockstep_a_missing_first_command_names_the_controller() -> None:
-    rig = Rig(command_timeout_s=0.5)
+    rig = Rig(command_timeout_s=0.5, first_reply_timeout_s=1.5)
     rig.floor([0, 1])
     rig.start()
-    rig.wait(0.5 + WATCHDOG_S)
+    rig.wait(1.5 + WATCHDOG_S)
     assert rig.loop.fault_node == "controller"
     assert rig.loop.fault_step == 0
+    assert rig.finished == [
+        "lock-step step 0: controller silent: no command on /drv/setpoint for the state of "
+        "step 0 for 1.504 s (first_reply_timeout_s 1.5 s)"]
+
+
+def test_lockstep_step_0_waits_first_reply_timeout_s_later_steps_command_timeout_s() -> None:
+    """Step 0's reply may come only once the controller and the driver have matched over
+    DDS: it waits ``first_reply_timeout_s``; every later step ``command_timeout_s``."""
+    rig = Rig(command_timeout_s=0.5, first_reply_timeout_s=3.0)
+    rig.floor([0, 1, 2])
+    rig.start()
+    rig.wait(2.5)  # five times command_timeout_s: step 0 still waits
+    assert rig.finished == []
+    rig.loop.command(rig.clock.t_s)
+    rig.loop.current(0.5)
+    assert rig.loop.k_next == 2  # step 1 published
+    rig.wait(0.5 + WATCHDOG_S)
+    assert rig.loop.fault_step == 1
+    assert rig.finished[0].endswith("(command_timeout_s 0.5 s)"), rig.finished
 
 
 def test_lockstep_no_timeout_decision_after_the_plants_own_stall() -> None:

@@ -140,6 +140,11 @@ class PlantNodeParameters:
         "an error naming the silent node and the step [s]",
         low=1e-4, high=3600.0,
     )
+    first_reply_timeout_s: float = param(
+        10.0, "Lock-step: wall time to wait for the reply to step 0's state (the controller "
+        "and the coil driver may still be matching over DDS) [s]",
+        low=1e-4, high=3600.0,
+    )
     startup_timeout_s: float = param(
         60.0, "Give up when the graph is not connected after this wall time [s]",
         low=0.1, high=3600.0,

@@ -9,9 +9,11 @@ lock held (the callbacks and a pacing thread share the state).
     Step 0 is taken once the run starts; step ``k`` once the reply (one measured current)
     to step ``k-1``'s state arrived and floor sample ``k`` is buffered: the loop of the
     offline :func:`mreseat_plant.simulation.run.simulate`. A missing reply is a fault: no
-    reply within ``command_timeout_s`` (wall) ends the run with an error naming the silent
-    node and the step: the controller when no command for that state was seen on the
-    monitored ``coil/current_cmd`` (``monitor_command``), else the coil driver. A reply
+    reply within ``command_timeout_s`` (wall; ``first_reply_timeout_s`` for step 0, which
+    may wait for the discovery between controller and driver) ends the run with an error
+    naming the silent node and the step: the controller when no command for that state
+    was seen on the monitored ``coil/current_cmd`` (``monitor_command``), else the coil
+    driver. A reply
     that comes after that is discarded and counted (``late_replies``), never paired with a
     later state. The run so ends at most ``command_timeout_s`` (+ one watchdog period, 5 ms)
     after the last reply; the node then stops (fail-safe, linger, drain). A watchdog call
@@ -92,6 +94,8 @@ class PlantLoopSettings(Protocol):
     def initial_current_a(self) -> float: ...
     @property
     def command_timeout_s(self) -> float: ...
+    @property
+    def first_reply_timeout_s(self) -> float: ...
     @property
     def startup_timeout_s(self) -> float: ...
     @property
@@ -250,7 +254,7 @@ class PlantLoop:
             return now - self._connected_s >= s.startup_settle_s
         if previous is not None and now - previous > OWN_STALL_S:
             return False  # the plant itself stalled: receive what is queued first
-        if not self.realtime and self.awaiting and now - self._sent_s > s.command_timeout_s:
+        if not self.realtime and self.awaiting and now - self._sent_s > self._reply_timeout_s():
             self._reply_timed_out(now)
             return False
         if self.floor.starving(self.k_next, now, s.floor_timeout_s):
@@ -259,11 +263,20 @@ class PlantLoop:
                         f"{self.topics['floor']} for {s.floor_timeout_s} s")
         return False
 
+    def _reply_timeout_s(self) -> float:
+        """How long [s] the newest state waits for its reply: ``first_reply_timeout_s`` for
+        step 0, whose command may be delivered to the driver only when the controller and
+        the driver match (DDS discovery between them can end after the plant's own, which
+        is all the start-up gate sees; the reply topics are transient-local, so it comes
+        then), ``command_timeout_s`` for every later step."""
+        s = self.settings
+        return s.first_reply_timeout_s if self.k_next == 1 else s.command_timeout_s
+
     def _reply_timed_out(self, now_s: float) -> None:
         """Lock-step: the reply to the newest state did not come: a fault naming the node."""
         k = self.k_next - 1  # the step whose state is unanswered
-        waited = (f"{now_s - self._sent_s:.3f} s (command_timeout_s "
-                  f"{self.settings.command_timeout_s} s)")
+        name = "first_reply_timeout_s" if k == 0 else "command_timeout_s"
+        waited = f"{now_s - self._sent_s:.3f} s ({name} {self._reply_timeout_s()} s)"
         self.late_commands += 1
         command_topic, current_topic = self.topics["command"], self.topics["current"]
         if self.monitor_command and self.commands_seen > k:
