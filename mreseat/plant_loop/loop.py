@@ -13,9 +13,8 @@ lock held (the callbacks and a pacing thread share the state).
     may wait for the discovery between controller and driver) ends the run with an error
     naming the silent node and the step: the controller when no command for that state
     was seen on the monitored ``coil/current_cmd`` (``monitor_command``), else the coil
-    driver. A reply
-    that comes after that is discarded and counted (``late_replies``), never paired with a
-    later state. The run so ends at most ``command_timeout_s`` (+ one watchdog period, 5 ms)
+    driver. A reply that comes after that is discarded and counted (``late_replies``),
+    never paired with a later state. The run so ends at most ``command_timeout_s`` (+ one watchdog period, 5 ms)
     after the last reply; the node then stops (fail-safe, linger, drain). A watchdog call
     that comes more than :data:`OWN_STALL_S` after the previous one (the plant's own
     process was stalled) decides nothing: the replies queued meanwhile are taken first.
