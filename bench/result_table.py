@@ -23,6 +23,10 @@ class ResultTable:
         self.rows.append({"benchmark": name, "value": value, "unit": unit, "target": target,
                           "pass": ok})
 
+    def passed(self) -> bool:
+        """True when no row missed its target."""
+        return all(r["pass"] is not False for r in self.rows)
+
     def report(self, *, as_json: bool) -> int:
         """Print the rows (a table, or one JSON document); 1 if a target was missed, else 0."""
         rows = self.rows
