@@ -211,11 +211,12 @@ def main(argv: list[str] | None = None) -> int:
         for label, run in (("separate processes", multi), ("one process", single)):
             steps = run["plant"]["steps"]
             counts = {t: v["count"] for t, v in run["bag"]["topics"].items()}
-            expected = 3 * steps  # suspension/state, coil/current_cmd, coil/current
-            got = counts["/suspension/state"] + counts["/coil/current_cmd"] + counts[
-                "/coil/current"]
-            row(f"recorder messages lost, {label}", expected - got, "msgs", "0",
-                expected == got)
+            # one state (+ the end-of-run marker), command and current per step; the 0 A
+            # commands and currents after the last step are extra, not a loss
+            lost = sum(max(0, steps - n) for n in (
+                counts["/suspension/state"] - 1, counts["/coil/current_cmd"],
+                counts["/coil/current"]))
+            row(f"recorder messages lost, {label}", lost, "msgs", "0", lost == 0)
             total = run["bag"]["message_count"]
             row(f"recorder messages per wall s, {label}", total / run["plant"]["wall_s"],
                 "msg/s", "-", None)

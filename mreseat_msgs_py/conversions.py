@@ -40,10 +40,12 @@ __all__ = [
     "diagnostics_from_msg",
     "diagnostics_to_msg",
     "duration_to_ns",
+    "end_of_run_to_msg",
     "fill_accel_msg",
     "fill_clock_msg",
     "floor_chunk_from_msg",
     "floor_chunk_to_msg",
+    "is_end_of_run_msg",
     "measurement_from_state_msg",
     "measurement_from_values",
     "message_class",
@@ -287,6 +289,27 @@ def state_to_msg(state: SuspensionState, msg: JointTrajectory | None = None) -> 
     point.accelerations = state.accels_m_per_s2
     point.effort = (0.0, 0.0, state.coil_current_a, 0.0)
     return msg
+
+
+def end_of_run_to_msg(stamp_ns: int) -> JointTrajectory:
+    """The ``suspension/state`` end-of-run marker: the state joints and **no point**, stamped
+    with the time of the step that was not taken [ns].
+
+    The plant publishes it once when its run ends, however it ends (``duration_s`` reached,
+    a fault, a stop), so a controller can tell the end of a run from a silent plant (the
+    ``floor/trajectory`` stream ends the same way: a message with no points).
+    """
+    msg = JointTrajectory()
+    msg.header.frame_id = "world"
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp_ns), _NS)
+    msg.joint_names = list(STATE_JOINTS)
+    return msg
+
+
+def is_end_of_run_msg(msg: JointTrajectory) -> bool:
+    """True for the end-of-run marker of :func:`end_of_run_to_msg` (the state joints, no
+    point); a message with no point and other joints is malformed, not a marker."""
+    return len(msg.points) == 0 and list(msg.joint_names) == list(STATE_JOINTS)
 
 
 def state_from_msg(msg: JointTrajectory) -> SuspensionState:

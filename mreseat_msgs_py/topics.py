@@ -193,7 +193,10 @@ SUSPENSION_STATE = TopicSpec(
         "positions/velocities/accelerations = absolute vertical displacement/velocity/"
         "acceleration of each DOF; effort = [0, 0, I, 0]: the measured coil current I [A] "
         "driving the MRE (connector) during the step. Relative velocity = seat - floor "
-        "velocity; MRE deflection = connector - floor position"
+        "velocity; MRE deflection = connector - floor position. A message with the same "
+        "joints and no point marks the end of the run (the plant stopped stepping: the "
+        "duration reached, a fault or a stop; stamped with the step not taken): the "
+        "controller commands 0 A and does not report a stale input"
     ),
 )
 COIL_CURRENT_CMD = TopicSpec(

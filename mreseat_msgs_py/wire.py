@@ -55,7 +55,9 @@ from mreseat_msgs_py.conversions import (
     FloorChunk,
     SuspensionState,
     current_from_msg,
+    end_of_run_to_msg,
     floor_chunk_from_msg,
+    is_end_of_run_msg,
     measurement_from_state_msg,
     measurement_from_values,
     state_to_msg,
@@ -69,9 +71,11 @@ __all__ = [
     "WirePath",
     "current_from_cdr",
     "current_to_cdr",
+    "end_of_run_to_cdr",
     "floor_chunk_from_cdr",
     "floor_chunk_to_cdr",
     "floor_message_from_cdr",
+    "is_end_of_run_cdr",
     "measurement_from_state_cdr",
     "state_to_cdr",
     "state_values_to_cdr",
@@ -202,6 +206,24 @@ def measurement_from_state_cdr(data: bytes, rate_hz: float | None = None) -> Mea
                                            (v0, vs, _vc, _vh), (a0, as_, _ac, ah), current,
                                            rate_hz)
     return measurement_from_state_msg(_general_state(data), rate_hz)
+
+
+def end_of_run_to_cdr(stamp_ns: int) -> bytes:
+    """Serialized end-of-run marker (:func:`~mreseat_msgs_py.conversions.end_of_run_to_msg`;
+    once per run, so rclpy's serialization)."""
+    return bytes(serialize_message(end_of_run_to_msg(stamp_ns)))
+
+
+def is_end_of_run_cdr(data: bytes) -> bool:
+    """True if ``data`` is the serialized end-of-run marker (never for a state of the fast
+    layout, checked by its size first; undecodable bytes are not a marker)."""
+    if len(data) == _STATE_SIZE:
+        return False
+    try:
+        msg = deserialize_message(data, JointTrajectory)
+    except Exception:  # not a JointTrajectory: the caller counts it as a bad message
+        return False
+    return is_end_of_run_msg(msg)
 
 
 def current_to_cdr(current_a: float) -> bytes:

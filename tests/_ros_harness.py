@@ -93,3 +93,12 @@ def wait_for(predicate: Any, timeout_s: float) -> bool:
             return True
         time.sleep(0.05)
     return False
+
+
+def state_stream_ends_with_the_marker(bag: Path) -> bool:
+    """True when the bag's ``/suspension/state`` has exactly one end-of-run marker (no
+    point) and it is the stream's last message (the plant's end of run)."""
+    from mreseat.bags import iter_messages
+
+    empty = [len(msg.points) == 0 for _, _, msg in iter_messages(bag, "/suspension/state")]
+    return bool(empty) and empty[-1] and sum(empty) == 1

@@ -86,3 +86,18 @@ def test_timeout_must_be_positive_and_finite(bad: float) -> None:
     with pytest.raises(ParameterError, match=r"timeout_s=.* is out of range"):
         StaleInput(bad)
 
+
+
+def test_disarm_after_an_end_of_run_no_trip_until_the_next_input() -> None:
+    """The plant's end-of-run marker disarms the watchdog: a silence after it never trips
+    (nor does one during a trip resume it); the next input arms it again."""
+    watch = StaleInput(TIMEOUT_S)
+    watch.feed(10.0)
+    watch.disarm()
+    assert watch.check(10.0 + 100 * TIMEOUT_S) is None
+    assert (watch.trips, watch.stale, watch.age_s(11.0)) == (0, False, None)
+    watch.feed(20.0)  # a new run
+    assert watch.check(20.0 + TIMEOUT_S + TICK_S) == StaleTrip(age_s=TIMEOUT_S + TICK_S, trip=1)
+    watch.disarm()  # a marker during a trip: no longer stale, not a resume
+    assert (watch.stale, watch.resumes) == (False, 0)
+    assert watch.feed(30.0) is False

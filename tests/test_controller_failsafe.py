@@ -65,9 +65,11 @@ LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2
 
 
 # -- the state source process -----------------------------------------------------------------
-def _publish_states(namespace: str, rate_hz: float) -> int:
+def _publish_states(namespace: str, rate_hz: float, end_after: int = 0,
+                    pause_s: float = 0.0) -> int:
     """Publish skyhook-"on" states on ``<namespace>/plant/state_out`` at ``rate_hz`` to
-    absolute deadlines until SIGTERM/SIGINT."""
+    absolute deadlines until SIGTERM/SIGINT; with ``end_after``, after that many states the
+    plant's end-of-run marker, a pause of ``pause_s`` and then states again (a second run)."""
     with contextlib.suppress(PermissionError, OSError):  # before rclpy: DDS threads inherit
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(FIFO_PRIORITY))
     import rclpy
@@ -75,7 +77,7 @@ def _publish_states(namespace: str, rate_hz: float) -> int:
 
     from mreseat_msgs_py.qos import qos_profile
     from mreseat_msgs_py.topics import SUSPENSION_STATE
-    from mreseat_msgs_py.wire import state_values_to_cdr
+    from mreseat_msgs_py.wire import end_of_run_to_cdr, state_values_to_cdr
 
     stop_flag = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop_flag.set())
@@ -99,6 +101,10 @@ def _publish_states(namespace: str, rate_hz: float) -> int:
                                             0.0, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
             k += 1
             deadline += period_s
+            if k == end_after:
+                pub.publish(end_of_run_to_cdr(int(k * period_s * 1e9)))
+                stop_flag.wait(pause_s)
+                deadline = time.monotonic()
             now = time.monotonic()
             if deadline < now - period_s:  # resumed after a stop: no burst to catch up
                 deadline = now
@@ -196,9 +202,9 @@ def _start_controller(env: dict[str, str]) -> Any:
                   "-p", "diagnostics_period_s:=0.1", *fifo], env)
 
 
-def _start_states(env: dict[str, str]) -> Any:
+def _start_states(env: dict[str, str], *end: str) -> Any:
     return start([sys.executable, str(Path(__file__).resolve()), "--publish-states",
-                  env["NS"]], env)
+                  env["NS"], *end], env)
 
 
 def _on_commands(listener: Listener) -> int:
@@ -274,6 +280,40 @@ def test_stale_state_input_commands_0a_holds_it_and_resumes(
     assert "control resumes" in out
 
 
+def test_end_of_run_marker_commands_0a_once_without_a_trip_and_a_new_run_resumes(
+        ros: tuple[dict[str, str], Listener]) -> None:
+    """The plant's end-of-run marker after 1000 states, then 0.6 s without states (30 times
+    ``state_timeout_s``), then a second run: one 0 A, no stale trip, ``/diagnostics`` OK
+    throughout, and 2 A again for the second run's states."""
+    env, listener = ros
+    controller = _start_controller(env)
+    source = _start_states(env, "1000", "0.6")
+    try:
+        assert listener.spin_until(lambda: any(c == 0.0 for _, c in listener.commands), 60.0), \
+            "no 0 A after the end-of-run marker"
+        zero_at = next(i for i, (_, c) in enumerate(listener.commands) if c == 0.0)
+        assert zero_at == 1000  # the first run's states were all answered, then 0 A
+        assert {c for _, c in listener.commands[:zero_at]} == {ON_CURRENT_A}
+        n_diag = len(listener.diagnostics)
+        listener.spin_for(0.4)  # the pause: nothing but that one 0 A
+        assert [c for _, c in listener.commands[zero_at:]] == [0.0]
+        assert listener.spin_until(
+            lambda: sum(1 for _, c in listener.commands[zero_at:] if c == ON_CURRENT_A) >= 200,
+            5.0), "the second run's states were not answered"
+        assert [c for _, c in listener.commands[zero_at:]].count(0.0) == 1
+        paused = listener.diagnostics[n_diag:]
+        assert len(paused) >= 3, paused
+        assert all(level == LEVEL_OK for _, level, _, _ in listener.diagnostics), [
+            d for d in listener.diagnostics if d[1] != LEVEL_OK]
+        last = listener.diagnostics[-1][3]
+        assert (last["stale_input_trips"], last["end_of_run_commands"]) == ("0", "1"), last
+    finally:
+        out = stop(controller)
+        stop(source)
+    assert "end of run on" in out, out[-3000:]
+    assert "no valid state" not in out, out[-3000:]
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_stopped_controller_ends_on_0a(ros: tuple[dict[str, str], Listener],
                                          sig: signal.Signals) -> None:
@@ -334,6 +374,8 @@ def test_lockstep_run_records_0a_last(tmp_path: Path, single_process: bool) -> N
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 3 and sys.argv[1] == "--publish-states":
-        raise SystemExit(_publish_states(sys.argv[2], 1000.0))
-    raise SystemExit(f"usage: {sys.argv[0]} --publish-states NAMESPACE")
+    if len(sys.argv) in (3, 5) and sys.argv[1] == "--publish-states":
+        end_after, pause_s = (int(sys.argv[3]), float(sys.argv[4])) if len(sys.argv) == 5 \
+            else (0, 0.0)
+        raise SystemExit(_publish_states(sys.argv[2], 1000.0, end_after, pause_s))
+    raise SystemExit(f"usage: {sys.argv[0]} --publish-states NAMESPACE [END_AFTER PAUSE_S]")

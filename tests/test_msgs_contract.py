@@ -154,6 +154,31 @@ def test_measurement_from_state_msg_equals_state_from_msg_measurement() -> None:
         conv.measurement_from_state_msg(msg)
 
 
+def test_end_of_run_marker_is_recognised_and_nothing_else_is() -> None:
+    """The plant's end-of-run marker (the state joints, no point): the controller's fast
+    path refuses it (so the node looks for the marker), the marker check accepts exactly
+    it, and a bag reader gets no step from it."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from trajectory_msgs.msg import JointTrajectory
+
+    from mreseat_msgs_py import wire
+
+    marker = wire.end_of_run_to_cdr(2_000_000_001)
+    msg = deserialize_message(marker, JointTrajectory)
+    assert (list(msg.joint_names), len(msg.points)) == (list(STATE_JOINTS), 0)
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (2, 1)
+    assert marker == bytes(serialize_message(conv.end_of_run_to_msg(2_000_000_001)))
+    assert wire.is_end_of_run_cdr(marker)
+    assert conv.is_end_of_run_msg(msg)
+    with pytest.raises(MessageError, match="0 points"):
+        wire.measurement_from_state_cdr(marker, 1000.0)
+    state = wire.state_values_to_cdr(5, *([0.0] * 13))
+    other = conv.end_of_run_to_msg(0)
+    other.joint_names = ["floor"]  # no point, but not the state's joints: malformed
+    for data in (state, bytes(serialize_message(other)), b"\x00\x01\x00\x00garbage"):
+        assert not wire.is_end_of_run_cdr(data)
+
+
 def test_wire_state_and_current_equal_rclpy_serialization() -> None:
     """mreseat_msgs_py.wire against rclpy's own (de)serialization: the state bytes
     deserialise to ``state_to_msg(state)``; rclpy's bytes parse to the Measurement of

@@ -32,7 +32,16 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from _ros_harness import LAUNCH_DIR, ROOT, launch, ros_env, start, stop, wait_for
+from _ros_harness import (
+    LAUNCH_DIR,
+    ROOT,
+    launch,
+    ros_env,
+    start,
+    state_stream_ends_with_the_marker,
+    stop,
+    wait_for,
+)
 
 from mreseat.bags import bag_info, iter_messages
 
@@ -188,6 +197,10 @@ def test_lockstep_a_stopped_controller_ends_the_launch_naming_it(tmp_path: Path)
            "--timeout-s", "120"]
     launcher = subprocess.Popen(cmd, env=env, cwd=ROOT, start_new_session=True, text=True,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    err_lines: list[str] = []  # the nodes' logs, read as they come
+    reader = threading.Thread(target=lambda: err_lines.extend(iter(launcher.stderr.readline, "")),
+                              daemon=True)  # type: ignore[union-attr]
+    reader.start()
     controller: int | None = None
     try:
         def find_controller() -> int | None:
@@ -206,7 +219,10 @@ def test_lockstep_a_stopped_controller_ends_the_launch_naming_it(tmp_path: Path)
         assert wait_for(lambda: find_controller() is not None, 30.0)
         controller = find_controller()
         assert controller is not None
-        time.sleep(8.0)  # start-up (about 3 s here) and a few seconds of stepping
+        # start-up (about 3 s here, more under load), then a few seconds of stepping: the
+        # controller is stopped mid-run, not before step 0's reply
+        assert wait_for(lambda: any("stepping" in line for line in err_lines), 90.0)
+        time.sleep(3.0)
         assert launcher.poll() is None
         os.kill(controller, signal.SIGSTOP)
         stopped = time.monotonic()
@@ -215,7 +231,7 @@ def test_lockstep_a_stopped_controller_ends_the_launch_naming_it(tmp_path: Path)
         assert wait_for(summary_path.is_file, 2.0 + 10.0)
         decided = time.monotonic()
         os.kill(controller, signal.SIGCONT)
-        out, err = launcher.communicate(timeout=30)
+        launcher.wait(timeout=30)  # its stdout: one JSON document, far below a pipe's buffer
         ended = time.monotonic()
     finally:
         if controller is not None:
@@ -223,7 +239,11 @@ def test_lockstep_a_stopped_controller_ends_the_launch_naming_it(tmp_path: Path)
                 os.kill(controller, signal.SIGCONT)
         if launcher.poll() is None:
             os.killpg(launcher.pid, signal.SIGINT)
-            out, err = launcher.communicate(timeout=30)
+            launcher.wait(timeout=30)
+    assert launcher.stdout is not None
+    out = launcher.stdout.read()
+    reader.join(timeout=5)
+    err = "".join(err_lines)
     print(f"lock-step controller SIGSTOP -> the plant's summary after {decided - stopped:.3f} s,"
           f" the launch ended after {ended - stopped:.3f} s")
     result = json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
@@ -273,7 +293,8 @@ def test_lockstep_a_lost_reply_ends_the_run_at_its_step(tmp_path: Path) -> None:
         f"lock-step step 49: coil_driver silent: the command for the state of step 49 came "
         f"on {cmd_topic}, no measured current on {cur_topic}"), summary
     counts = {t: v["count"] for t, v in bag_info(tmp_path / "lossy")["topics"].items()}
-    assert counts["/suspension/state"] == 50, counts
+    assert counts["/suspension/state"] == 50 + 1, counts  # + the end-of-run marker
+    assert state_stream_ends_with_the_marker(tmp_path / "lossy")
     assert counts[cmd_topic] >= 50, counts  # + the controller's fail-safe 0 A, if any
     assert counts[cur_topic] >= 49, counts  # + the driver's ramp to 0 A on its stop
 

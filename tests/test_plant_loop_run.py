@@ -474,7 +474,7 @@ def test_summary_of_a_lockstep_run() -> None:
         "longest_gap_ticks_command", "longest_gap_ticks_floor", "silences_coil_driver",
         "silences_controller", "silences_excitation", "deadline_misses",
         "deadline_misses_per_10000", "floor_underruns", "overflow_samples", "bad_messages",
-        "level", "status", "error", "fault_node", "fault_step", "fault_topic",
+        "level", "status", "error", "stop_reason", "fault_node", "fault_step", "fault_topic",
         "latency_p50_s", "latency_p99_s", "latency_max_s"]
     assert summary["time_mode"] == "lockstep"
     assert summary["steps"] == 2

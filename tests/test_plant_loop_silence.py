@@ -213,3 +213,30 @@ def test_status_levels_and_the_deadline_miss_threshold() -> None:
     assert plant_status(**{**base, "steps": few, "deadline_misses": few}) == ("ok", "")
     assert plant_status(**{**base, "bad_messages": 2, "late_replies": 1}) == (
         "warn", "2 bad message(s); 1 late reply(ies) discarded")
+
+
+def test_a_stop_ends_the_run_without_judging_the_actuation_it_stops() -> None:
+    """A stop (the launcher's SIGINT, which also stops the controller and the driver): the
+    run ends at once, not as a fault; the silence that follows is not judged, the level
+    stays OK and the summary says where it stopped. Without the stop the same silence is an
+    ERROR (the reference case, second rig)."""
+    stopped, reference = realtime(), realtime()
+    for rig in (stopped, reference):
+        run_healthy(rig, 4)
+        tick(rig, 4)  # the controller and the driver are being stopped: no more replies
+    stopped.loop.stop("stop requested (SIGINT)")
+    assert stopped.finished == [""]
+    for k in range(5, 30):
+        for rig in (stopped, reference):
+            tick(rig, k)
+    assert stopped.reports == []
+    assert stopped.loop.steps == 5  # nothing stepped after the stop
+    assert stopped.loop.status() == ("ok", "")
+    summary = stopped.loop.summary()
+    assert summary["stop_reason"] == "stopped at step 5 (stop requested (SIGINT))"
+    assert (summary["level"], summary["error"], summary["fault_node"]) == ("ok", "", "")
+    assert reference.reports[0][0] == "error"  # the same silence, judged
+    assert reference.loop.status()[0] == "error"
+    stopped.loop.stop("again")  # a second stop changes nothing
+    assert stopped.finished == [""]
+    assert stopped.loop.summary()["stop_reason"] == summary["stop_reason"]

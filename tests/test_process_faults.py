@@ -506,16 +506,18 @@ def _check_stop(graph: _Graph, nodes: dict[int, str], signame: str, sent_ns: int
     assert summary["failed"] == []
     assert set(summary["exit_codes"].values()) <= {0, -2}
     # the actuation path stopped before the recorder, the recorder last (the processes' own
-    # exit times); the plant's SIGINT waits for the actuation at most ACTUATION_HOLD_S
+    # exit times); the plant and the excitation get their SIGINT right after the actuation's
+    # (ACTUATION_HOLD_S), so their exits may come first, but never before the coil's 0 A
     actuation = max(exits["controller"], exits["coil_driver"])
     assert actuation < exits["recorder"], exits
     assert max(exits["plant"], exits["excitation"]) < exits["recorder"], exits
-    assert min(exits["plant"], exits["excitation"]) > min(exits["controller"],
-                                                          exits["coil_driver"]), exits
     assert list(summary["stop_s"])[-1] == "recorder"
     # the commands: none but 0 A arrives later than 50 ms after the signal
     after = [(t, v) for t, v in _commands(graph.log) if t >= sent_ns]
     nonzero = [t for t, v in after if v != 0.0]
+    live_currents = [t for t, v in _commands(graph.log, 3) if t >= sent_ns and v != 0.0]
+    zero_by = max([*nonzero, *live_currents], default=sent_ns)
+    assert zero_by < min(exits["plant"], exits["excitation"]), (zero_by, exits)
     times = {f"{k}_exit_ms": (t - sent_ns) / 1e6 for k, t in exits.items()}
     times["last_command_ms"] = (after[-1][0] - sent_ns) / 1e6 if after else 0.0
     times["last_nonzero_command_ms"] = (nonzero[-1] - sent_ns) / 1e6 if nonzero else 0.0

@@ -21,7 +21,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from _ros_harness import ROOT, launch, ros_env, start, stop
+from _ros_harness import ROOT, launch, ros_env, start, state_stream_ends_with_the_marker, stop
 
 from mreseat.bags import (
     ReplayConfig,
@@ -48,12 +48,13 @@ def _offline(controller: str, excitation: Any) -> Any:
 
 
 def _assert_fail_safe_tail(commands: Any, n_steps: int) -> None:
-    """After the last step's command only the controller's fail-safe 0 A (issue 11): none in
-    a bag whose recorder stopped first, FAIL_SAFE_COMMANDS when it is stopped last."""
+    """After the last step's command only 0 A (issue 11): the controller's answer to the
+    plant's end-of-run marker and its fail-safe 0 A on its stop: none in a bag whose
+    recorder stopped first, 1 + FAIL_SAFE_COMMANDS when it is stopped last."""
     from mreseat.nodes.controller_node import FAIL_SAFE_COMMANDS
 
     tail = commands[n_steps:]
-    assert tail.size <= FAIL_SAFE_COMMANDS, tail
+    assert tail.size <= 1 + FAIL_SAFE_COMMANDS, tail
     assert np.all(tail == 0.0), tail
 
 
@@ -106,13 +107,15 @@ def test_lockstep_graph_reproduces_offline(controller: str, skyhook_run: dict[st
     assert summary["late_commands"] == 0, summary
     assert summary["bad_messages"] == 0, summary
     counts = {t: v["count"] for t, v in bag_info(bag)["topics"].items()}
-    # the recorder lost nothing: one state, command and measured current per step
-    assert counts["/suspension/state"] == N, (counts, summary)
-    # ... plus the controller's fail-safe 0 A after the last step (checked below)
-    assert N <= counts["/coil/current_cmd"] <= N + 3, (counts, summary)
+    # the recorder lost nothing: one state, command and measured current per step, and the
+    # plant's end-of-run marker last on the state stream
+    assert counts["/suspension/state"] == N + 1, (counts, summary)
+    assert state_stream_ends_with_the_marker(bag)
+    # ... plus the controller's 0 A on the marker and its fail-safe 0 A (checked below)
+    assert N <= counts["/coil/current_cmd"] <= N + 4, (counts, summary)
     # ... plus the coil driver's answers to those and its own ramp to 0 A (ideal coil: one
     # sample), as many as it sent before its own stop
-    assert N <= counts["/coil/current"] <= N + 4, (counts, summary)
+    assert N <= counts["/coil/current"] <= N + 5, (counts, summary)
     excitation = make_excitation("bell412-noise", DURATION_S, FS_HZ, 0)
     rec = read_recording(bag)
     _assert_matches_offline(rec, _offline(controller, excitation))

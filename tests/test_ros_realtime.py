@@ -28,7 +28,12 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 
 from mreseat_core.errors import ParameterError  # noqa: E402
-from tests._ros_harness import ROOT, launch, ros_env  # noqa: E402
+from tests._ros_harness import (  # noqa: E402
+    ROOT,
+    launch,
+    ros_env,
+    state_stream_ends_with_the_marker,
+)
 
 pytestmark = pytest.mark.ros
 
@@ -158,7 +163,8 @@ def test_realtime_latencies_are_paired_state_by_state(tmp_path: Path, pacing: st
     from mreseat.bags import bag_info
 
     topics = bag_info(tmp_path / "rt")["topics"]
-    assert topics["/suspension/state"]["count"] == 2000
+    assert topics["/suspension/state"]["count"] == 2000 + 1  # + the end-of-run marker
+    assert state_stream_ends_with_the_marker(tmp_path / "rt")
     assert s["unmatched_replies"] == 0
     assert s["unmatched_commands"] == 0
     # the last replies may still be in flight when the run ends: every state is accounted for

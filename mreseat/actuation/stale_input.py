@@ -93,6 +93,12 @@ class StaleInput:
         self.resumes += 1
         return True
 
+    def disarm(self) -> None:
+        """The input ended on purpose (the plant's end-of-run marker): no trip until the
+        next valid input arms the watchdog again; an ongoing trip ends without a resume."""
+        self.last_input_s = None
+        self.stale = False
+
     def age_s(self, now_s: float) -> float | None:
         """Age of the last valid input at ``now_s`` [s]; None before the first."""
         last = self.last_input_s

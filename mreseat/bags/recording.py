@@ -134,6 +134,9 @@ def read_recording(
     for name, _, msgtype, message in iter_topics(path, (topic, *coil_topics),
                                                   optional=coil_topics):
         if name == topic:
+            if (msgtype == SUSPENSION_STATE.msg_type and not message.points
+                    and list(message.joint_names) == list(STATE_JOINTS)):
+                continue  # the plant's end-of-run marker (no point): not a step
             rows.append(decoder.row(message, msgtype))
             stamps.append(stamp_ns(message.header.stamp))
         else:

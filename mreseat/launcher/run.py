@@ -16,8 +16,8 @@ waited for before the next (:data:`STOP_STAGES`):
    :data:`~mreseat.runtime.spin.FAIL_SAFE_MAX_S` = 0.5 s) and exits. SIGTERM after
    :data:`ACTUATION_GRACE_S` (2 s), SIGKILL ``sigterm_timeout_s`` (5 s) later;
 2. the plant, the excitation and every ``executable`` entity, once the actuation exited or
-   :data:`ACTUATION_HOLD_S` (0.25 s) after its SIGINT, whichever is first: SIGINT,
-   ``sigterm_timeout_s``, SIGTERM, ``sigterm_timeout_s``, SIGKILL;
+   :data:`ACTUATION_HOLD_S` (0 s: the next 5 ms poll) after its SIGINT, whichever is
+   first: SIGINT, ``sigterm_timeout_s``, SIGTERM, ``sigterm_timeout_s``, SIGKILL;
 3. the recorder, once every other process exited (or was killed), so it records the
    fail-safe: SIGINT; it drains until the graph has been quiet for 1 s (at most 4 s) and
    closes the bag; then as stage 2.
@@ -93,12 +93,14 @@ ACTUATION_GRACE_S = 2.0
 """How long [s] the launcher waits for the controller and the coil driver to reach 0 A and
 exit after its SIGINT (their fail-safe takes at most 0.5 s) before SIGTERM."""
 
-ACTUATION_HOLD_S = 0.25
+ACTUATION_HOLD_S = 0.0
 """The plant and the excitation get their SIGINT when the actuation path has exited, or this
 long [s] after its SIGINT, whichever is first (the actuation is still waited for and
-escalated; the recorder still waits for every other process). It stays below the plant's
-real-time silence fault (``mreseat.plant_loop.silence.FAULT_TIMEOUT_S``, 0.5 s without a
-command ends the run with status 1), so an ordered stop never ends the plant on a fault."""
+escalated; the recorder still waits for every other process). 0: at the launcher's next
+poll (5 ms) after the actuation's SIGINT, so the plant stops stepping (not a fault, with its
+end-of-run marker) long before its real-time silence rule (50 control periods without a
+command: ERROR) could report the controller it is stopping; it waited 0.25 s before, and a
+healthy Ctrl-C was reported as a silent controller."""
 
 _STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 """Each stops the launch cleanly; SIGHUP: the terminal or ssh session closed."""

@@ -44,9 +44,13 @@ and skipped: the node never crashes on input.
   (:class:`mreseat.actuation.stale_input.StaleInput`); the per-state callback only stamps
   the arrival (no check on the sensor-to-command path).
 
-  The end of a real-time run is such a silence too: the plant stops publishing states and
-  lingers 1 s before the graph is stopped, so the controller goes to 0 A 20-25 ms after the
-  last state (before the stop signal) and reports the trip.
+- **The end of a run** is not a silence: the plant ends its state stream with an
+  end-of-run marker (a ``suspension/state`` with no point,
+  :func:`mreseat_msgs_py.wire.is_end_of_run_cdr`) however its run ends. The controller then
+  commands 0 A at once (``end_of_run_commands``), disarms the stale-input watchdog (no
+  trip, ``/diagnostics`` stays OK), resets the controller (the next run starts from its
+  trained state) and answers the next state again: a new run of the plant needs no restart
+  of the controller.
 """
 
 from __future__ import annotations
@@ -77,6 +81,7 @@ from mreseat_msgs_py.wire import (
     WIRE_FALLBACK_REASON,
     WIRE_PATH,
     current_to_cdr,
+    is_end_of_run_cdr,
     measurement_from_state_cdr,
 )
 
@@ -203,6 +208,8 @@ class ControllerNode(GraphNode):
         """0 A commands published on a stale-input trip."""
         self.fail_safe_commands = 0
         """0 A commands published since :meth:`enter_fail_safe`."""
+        self.end_of_run_commands = 0
+        """0 A commands published on the plant's end-of-run markers."""
         self._commanding = True
         """False from :meth:`enter_fail_safe` on: no state is answered any more."""
         self._fail_safe_reason = ""
@@ -234,7 +241,10 @@ class ControllerNode(GraphNode):
         try:
             measurement = measurement_from_state_cdr(data, self._rate_hz)
         except MessageError as err:
-            self.bad_message(SUSPENSION_STATE.name, err)
+            if is_end_of_run_cdr(data):
+                self._end_of_run()
+            else:
+                self.bad_message(SUSPENSION_STATE.name, err)
             return
         stale = self._stale
         if stale is not None and stale.feed(_monotonic()):
@@ -271,6 +281,19 @@ class ControllerNode(GraphNode):
             f"{trip.trip}); controller reset"
         )
         self.defer(self.publish_diagnostics)
+
+    def _end_of_run(self) -> None:
+        """The plant's end-of-run marker: 0 A now, no stale trip, a fresh controller for the
+        next run (module docstring)."""
+        self._pub.publish(current_to_cdr(0.0))
+        self.end_of_run_commands += 1
+        if self._stale is not None:
+            self._stale.disarm()
+        self.controller.reset()
+        self.get_logger().info(
+            f"end of run on {self._state_sub.topic_name!r}: commanded 0 A on "
+            f"{self._pub.topic_name!r}; the next state starts a new run"
+        )
 
     def _log_resume(self) -> None:
         stale = self._stale
@@ -338,6 +361,7 @@ class ControllerNode(GraphNode):
             commands=self.commands,
             clamped_commands=self.clamped_commands,
             fail_safe_commands=self.fail_safe_commands,
+            end_of_run_commands=self.end_of_run_commands,
         )
         stale = self._stale
         if stale is not None:

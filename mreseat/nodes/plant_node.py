@@ -96,6 +96,7 @@ from mreseat_msgs_py.wire import (
     WIRE_FALLBACK_REASON,
     WIRE_PATH,
     current_from_cdr,
+    end_of_run_to_cdr,
     floor_message_from_cdr,
     state_values_to_cdr,
 )
@@ -475,8 +476,13 @@ class PlantNode(GraphNode):
         if self._tick_timer is not None:
             self._tick_timer.cancel()
         self._stop_pacing.set()
+        # the end-of-run marker: the controller commands 0 A instead of tripping on silence
+        stamp_ns = round(self.loop.k_next * 1e9 / self.loop.rate_hz)
+        self._state_pub.publish(end_of_run_to_cdr(stamp_ns))
         if error:
             self.get_logger().error(error)
+        elif self.loop.stop_reason:
+            self.get_logger().info(f"run {self.loop.stop_reason}: {self.loop.steps} steps")
         else:
             self.get_logger().info(f"run complete: {self.loop.steps} steps")
         self.publish_diagnostics()
@@ -485,6 +491,12 @@ class PlantNode(GraphNode):
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(strict_json(self.summary(), indent=2))
         self.done.set_result(not error)
+
+    def enter_fail_safe(self, reason: str) -> None:
+        """A stop: the run ends now (:meth:`PlantLoop.stop`, not a fault), with the
+        end-of-run marker."""
+        with self._lock:
+            self.loop.stop(reason)
 
     def close(self) -> None:
         """Stop the pacing thread (on shutdown before the run ended)."""

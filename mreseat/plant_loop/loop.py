@@ -6,18 +6,18 @@ a step's outputs, to report a fault and to end the run. Every call is made with 
 lock held (the callbacks and a pacing thread share the state).
 
 ``lockstep``
-    Step 0 is taken once the run starts; step ``k`` once the reply (one measured current)
-    to step ``k-1``'s state arrived and floor sample ``k`` is buffered: the loop of the
-    offline :func:`mreseat_plant.simulation.run.simulate`. A missing reply is a fault: no
-    reply within ``command_timeout_s`` (wall; ``first_reply_timeout_s`` for step 0, which
-    may wait for the discovery between controller and driver) ends the run with an error
-    naming the silent node and the step: the controller when no command for that state
-    was seen on the monitored ``coil/current_cmd`` (``monitor_command``), else the coil
-    driver. A reply that comes after that is discarded and counted (``late_replies``),
-    never paired with a later state. The run so ends at most ``command_timeout_s`` (+ one watchdog period, 5 ms)
-    after the last reply; the node then stops (fail-safe, linger, drain). A watchdog call
-    that comes more than :data:`OWN_STALL_S` after the previous one (the plant's own
-    process was stalled) decides nothing: the replies queued meanwhile are taken first.
+    Step 0 is taken once the run starts; step ``k`` once the reply (one measured current) to
+    step ``k-1``'s state arrived and floor sample ``k`` is buffered: the loop of the offline
+    :func:`mreseat_plant.simulation.run.simulate`. A missing reply is a fault: no reply
+    within ``command_timeout_s`` (wall; ``first_reply_timeout_s`` for step 0, which may wait
+    for the discovery between controller and driver) ends the run with an error naming the
+    silent node and the step: the controller when no command for that state was seen on the
+    monitored ``coil/current_cmd`` (``monitor_command``), else the coil driver. A reply that
+    comes after that is discarded and counted (``late_replies``), never paired with a later
+    state. The run so ends at most ``command_timeout_s`` (+ one watchdog period, 5 ms) after
+    the last reply; the node then stops (fail-safe, linger, drain). A watchdog call that
+    comes more than :data:`OWN_STALL_S` after the previous one (the plant's own process was
+    stalled) decides nothing: the replies queued meanwhile are taken first.
 ``realtime``
     Each :meth:`PlantLoop.tick` takes every step due by the wall clock
     (:class:`~mreseat.plant_loop.pacer.Pacer`) with the latest received current (held when
@@ -34,7 +34,9 @@ lock held (the callbacks and a pacing thread share the state).
     run with an error naming the node.
 
 The run ends once ``duration_s`` (or the floor record) is used up: in lock-step after the
-reply to the last state, in real time when the step after the last falls due. It fails when
+reply to the last state, in real time when the step after the last falls due; or, not as a
+fault, when the node is stopped (:meth:`PlantLoop.stop`). However it ends, the node then
+publishes the end-of-run marker on ``suspension/state``. It fails when
 the graph does not connect within ``startup_timeout_s``, when the floor stream is silent for
 ``floor_timeout_s`` with the next sample missing, on a fault above, or when a step fails.
 """
@@ -169,6 +171,8 @@ class PlantLoop:
         self.started = False
         self.finished = False
         self.error = ""
+        self.stop_reason = ""
+        """Why and where a stop (:meth:`stop`) ended the run; ``""`` otherwise."""
         self.fault_node = ""
         """The node named by a fault (``coil_driver``, ``controller``, ``excitation``)."""
         self.fault_step: int | None = None
@@ -416,6 +420,16 @@ class PlantLoop:
         self.error = error
         self._on_finish(error)
 
+    def stop(self, reason: str) -> None:
+        """The node is being stopped (a signal, the launcher): end the run now, not as a
+        fault. Stepping and the silence judgement end here, so the actuation path going to
+        0 A around the same time is not reported as a silent node; ``stop_reason`` in the
+        summary says why and at which step. No-op once the run has ended."""
+        if self.finished:
+            return
+        self.stop_reason = f"stopped at step {self.k_next} ({reason})"
+        self.finish("")
+
     def status(self, bad_messages: int = 0) -> tuple[str, str]:
         """``(level, message)`` of ``/diagnostics``
         (:func:`~mreseat.plant_loop.health.plant_status`)."""
@@ -482,6 +496,7 @@ class PlantLoop:
             "level": level,
             "status": message,
             "error": self.error,
+            "stop_reason": self.stop_reason,
             "fault_node": self.fault_node,
             "fault_step": -1 if self.fault_step is None else self.fault_step,
             "fault_topic": self.fault_topic,
