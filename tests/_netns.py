@@ -12,6 +12,14 @@ Creating them needs root (CAP_SYS_ADMIN, CAP_NET_ADMIN) and iproute2's ``ip``;
 :func:`netns_unavailable` says why they cannot be created here (the tests skip with that
 reason printed).
 
+:func:`netns_pair` returns once both veth ends are operationally up (``state UP``: the
+kernel's link watch sets it, and ``IFF_RUNNING``, some time after ``ip link set up``; 0.1-1 s
+under load here). A DDS participant started before that does not see the veth: Fast DDS
+2.14 listed only ``lo`` then, bound no socket to the veth's address, and the two
+namespaces never discovered each other (measured: the B end was still ``down``, flags
+without RUNNING, when a process started at once; such runs failed intermittently, more
+often under load).
+
 Commands run inside with :meth:`NetnsPair.command` (``ip netns exec <ns> ...``: ``ip``
 enters the namespace and execs the command, so the process started is the command itself
 and can be stopped with its group).
@@ -26,6 +34,7 @@ import secrets
 import shutil
 import signal
 import subprocess
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -93,6 +102,26 @@ class NetnsPair:
         return bool(ns_list() & {self.ns_a, self.ns_b})
 
 
+_RUNNING_TIMEOUT_S = 10.0
+"""How long :func:`netns_pair` waits for both veth ends to be operationally up [s]."""
+
+
+def _wait_running(ns: str, dev: str) -> None:
+    """Until ``dev`` in ``ns`` is operationally up (``state UP``); RuntimeError after
+    :data:`_RUNNING_TIMEOUT_S`."""
+    deadline = time.monotonic() + _RUNNING_TIMEOUT_S
+    out = ""
+    while time.monotonic() < deadline:
+        out = subprocess.run(["ip", "-n", ns, "-o", "link", "show", "dev", dev],
+                             capture_output=True, text=True, check=False,
+                             timeout=_IP_TIMEOUT_S).stdout
+        if " state UP " in out:
+            return
+        time.sleep(0.02)
+    msg = f"{dev} in {ns} not operationally up after {_RUNNING_TIMEOUT_S:g} s: {out.strip()}"
+    raise RuntimeError(msg)
+
+
 def _ns_pids(ns: str) -> list[int]:
     proc = subprocess.run(["ip", "netns", "pids", ns], capture_output=True, text=True,
                           check=False, timeout=_IP_TIMEOUT_S)
@@ -132,7 +161,8 @@ def netns_pair() -> Iterator[NetnsPair]:
     Raises
     ------
     RuntimeError
-        An ``ip`` command failed (its command line and error in the message).
+        An ``ip`` command failed (its command line and error in the message), or a veth
+        end did not come up.
     """
     _remove_stale()
     tag = secrets.token_hex(4)
@@ -152,6 +182,8 @@ def netns_pair() -> Iterator[NetnsPair]:
             _ip("-n", ns, "addr", "add", f"{addr}/30", "dev", dev)
             _ip("-n", ns, "link", "set", "lo", "up")
             _ip("-n", ns, "link", "set", dev, "up")
+        _wait_running(pair.ns_a, pair.veth_a)
+        _wait_running(pair.ns_b, pair.veth_b)
         yield pair
     finally:  # whatever is left inside is killed; the veth pair goes with the namespaces
         _kill_and_delete(pair.ns_a)
