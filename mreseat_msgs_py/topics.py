@@ -79,10 +79,6 @@ class QosSpec:
 # Much deeper histories make every FastDDS publish slower.
 _LOOP_QOS = QosSpec("reliable", "volatile", 100)
 _STREAM_QOS = QosSpec("reliable", "transient_local", 100)
-# The replies (command, measured current) are transient-local: at start-up the plant sees only
-# its own matches, and a controller or driver whose writer matches its reader a little later
-# (DDS discovery is pairwise) still gets step 0's reply delivered instead of losing it.
-_REPLY_QOS = QosSpec("reliable", "transient_local", 100)
 _CLOCK_QOS = QosSpec("reliable", "volatile", 100)
 _DIAG_QOS = QosSpec("reliable", "volatile", 10)
 
@@ -202,7 +198,7 @@ SUSPENSION_STATE = TopicSpec(
 COIL_CURRENT_CMD = TopicSpec(
     name="coil/current_cmd",
     msg_type="std_msgs/msg/Float64",
-    qos=_REPLY_QOS,
+    qos=_LOOP_QOS,
     units=("A (0..2 A; a non-finite or out-of-range command is rejected by the driver, "
            "counted and not obeyed)"),
     frame_id="",
@@ -214,7 +210,7 @@ COIL_CURRENT_CMD = TopicSpec(
 COIL_CURRENT = TopicSpec(
     name="coil/current",
     msg_type="std_msgs/msg/Float64",
-    qos=_REPLY_QOS,
+    qos=_LOOP_QOS,
     units="A (0..2 A)",
     frame_id="",
     rate="one per coil/current_cmd message (lock-step), or the driver's own rate",

@@ -47,7 +47,7 @@ import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64
 
@@ -71,10 +71,7 @@ class StandInDriver(Node):
         self.received = 0
         self.rejected = 0
         self.trips = 0
-        # transient-local, as the contract asks: step 0's setpoint is delivered even when this
-        # reader matches the controller's writer after it was sent
-        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
         self.decay = math.exp(-dt_s / tau_s)
         self.current = 0.0
         self.setpoint = 0.0

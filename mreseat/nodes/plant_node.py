@@ -61,6 +61,7 @@ from typing import TYPE_CHECKING, Any
 from geometry_msgs.msg import AccelStamped
 from rclpy.clock import Clock as RosClock
 from rclpy.clock_type import ClockType
+from rclpy.subscription import Subscription
 from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
@@ -323,8 +324,9 @@ class PlantNode(GraphNode):
             Float64, COIL_CURRENT.name, self._on_current, qos_profile(COIL_CURRENT), raw=True)
         topics = {"current": self._current_sub.topic_name,
                   "floor": self._floor_sub.topic_name}
+        self._command_sub: Subscription | None = None
         if p.monitor_command:
-            command_sub = self.create_subscription(
+            self._command_sub = command_sub = self.create_subscription(
                 Float64, COIL_CURRENT_CMD.name, self._on_command, qos_profile(COIL_CURRENT_CMD),
                 raw=True)
             topics["command"] = command_sub.topic_name
@@ -388,6 +390,8 @@ class PlantNode(GraphNode):
             return False
         if self._current_sub.get_publisher_count() < 1:
             return False
+        if self._command_sub is not None and self._command_sub.get_publisher_count() < 1:
+            return False  # the controller's command writer, matched at the monitor
         if self.params.wait_for_recorder:
             pubs = [*self._accel_pubs, *([self._clock_pub] if self._clock_pub else [])]
             if any(pub.get_subscription_count() < 1 for pub in pubs):

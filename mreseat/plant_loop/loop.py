@@ -268,10 +268,10 @@ class PlantLoop:
 
     def _reply_timeout_s(self) -> float:
         """How long [s] the newest state waits for its reply: ``first_reply_timeout_s`` for
-        step 0, whose command may be delivered to the driver only when the controller and
-        the driver match (DDS discovery between them can end after the plant's own, which
-        is all the start-up gate sees; the reply topics are transient-local, so it comes
-        then), ``command_timeout_s`` for every later step."""
+        step 0, whose command may reach the driver only through the reliable protocol's
+        repair, seconds later, when the controller's writer and the driver's reader were
+        still matching (the start-up gate sees only the plant's own matches; docs/
+        node_graph.md, QoS), ``command_timeout_s`` for every later step."""
         s = self.settings
         return s.first_reply_timeout_s if self.k_next == 1 else s.command_timeout_s
 
