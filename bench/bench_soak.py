@@ -99,13 +99,19 @@ DT_S = 0.001
 _NODE_MODULE = re.compile(r"mreseat\.nodes\.(\w+)_node")
 
 
-def launch_file(tmp: Path) -> Path:
-    """``scenario.launch.yaml`` with the recorder logging reception wall times."""
+def launch_file(tmp: Path, recorder_priority: int = 0) -> Path:
+    """``scenario.launch.yaml`` with the recorder logging reception wall times; with
+    ``recorder_priority`` > 0 also the recorder at that SCHED_FIFO priority and nice 0
+    instead of the scheduling file's (an experiment: ``--recorder-priority``)."""
     entities = yaml.safe_load(LAUNCH.read_text())
     for entity in entities["launch"]:
         node = entity.get("node") if isinstance(entity, dict) else None
         if node and node.get("exec") == "recorder":
-            node.setdefault("param", []).append({"name": "log_time", "value": "wall"})
+            params = node.setdefault("param", [])
+            params.append({"name": "log_time", "value": "wall"})
+            if recorder_priority > 0:  # after the scheduling file: these win
+                params += [{"name": "thread_priority", "value": recorder_priority},
+                           {"name": "nice", "value": 0}]
     path = tmp / "soak.launch.yaml"
     path.write_text(yaml.safe_dump(entities, sort_keys=False))
     return path
@@ -255,7 +261,8 @@ def soak(tmp: Path, args: argparse.Namespace) -> dict[str, Any]:
                    "scheduling": args.scheduling, "controller": args.controller,
                    "profile": "bell412-noise", "duration_s": args.duration_s,
                    "bag_dir": tmp, "bag_name": "soak", "summary_path": summary_path}
-    cmd = [sys.executable, "-m", "mreseat", "launch", str(launch_file(tmp)),
+    cmd = [sys.executable, "-m", "mreseat", "launch",
+           str(launch_file(tmp, args.recorder_priority)),
            *(f"{k}:={v}" for k, v in launch_args.items()),
            "--json", "--timeout-s", str(args.duration_s + 300)]
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
@@ -360,8 +367,10 @@ def report(run: dict[str, Any], args: argparse.Namespace) -> ResultTable:
         row("bag written", 0, "bags", "1", False)
     else:
         counts = bag["counts"]
-        row("states lost in the bag (steps - recorded)", steps - bag["states"], "msgs", "0",
-            steps == bag["states"])
+        row("states lost in the bag (steps - recorded)", max(0, steps - bag["states"]), "msgs",
+            "0", bag["states"] >= steps)
+        row("states recorded beyond the steps (the end-of-run marker, c276ab2)",
+            max(0, bag["states"] - steps), "msgs", "-", None)
         replies = int(p.get("replies", steps))
         for topic, expected in (("/coil/current_cmd", steps), ("/coil/current", replies)):
             got = counts.get(topic, 0)
@@ -416,17 +425,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--controller", default="psofnn")
     parser.add_argument("--scheduling", default="realtime",
                         help="the launch argument (docs: realtime for separate processes)")
+    parser.add_argument("--recorder-priority", type=int, default=0,
+                        help="experiment: the recorder at this SCHED_FIFO priority instead of "
+                        "the scheduling file's (0 = as shipped)")
     parser.add_argument("--sample-s", type=float, default=2.0, help="RSS sampling period")
     parser.add_argument("--progress-s", type=float, default=30.0)
     parser.add_argument("--domain-id", type=int, default=0, help="0 = random")
     parser.add_argument("--keep", type=Path, default=None,
-                        help="keep the bag and summaries in this directory")
+                        help="keep the bag, the summaries and the RSS samples here")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     if args.keep is not None:
         args.keep.mkdir(parents=True, exist_ok=True)
         run = soak(args.keep, args)
         table = report(run, args)
+        (args.keep / "samples.json").write_text(strict_json(  # t from the loop's start
+            [[t - (run["start_s"] or 0.0), rss, load] for t, rss, load in run["samples"]]))
     else:
         with tempfile.TemporaryDirectory(prefix="bench_soak_") as tmpdir:
             run = soak(Path(tmpdir), args)
