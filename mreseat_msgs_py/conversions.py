@@ -26,9 +26,10 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from mreseat_core.errors import MessageError, ParameterError
 from mreseat_core.interfaces import Measurement, measurement_factory
-from mreseat_msgs_py.topics import FLOOR_JOINT, STATE_JOINTS
+from mreseat_msgs_py.topics import END_OF_RUN_FRAME, FLOOR_JOINT, STATE_JOINTS
 
 __all__ = [
+    "END_OF_RUN_FRAME",
     "FloorChunk",
     "SuspensionState",
     "accel_from_msg",
@@ -292,24 +293,26 @@ def state_to_msg(state: SuspensionState, msg: JointTrajectory | None = None) -> 
 
 
 def end_of_run_to_msg(stamp_ns: int) -> JointTrajectory:
-    """The ``suspension/state`` end-of-run marker: the state joints and **no point**, stamped
-    with the time of the step that was not taken [ns].
+    """The ``suspension/state`` end-of-run marker: ``frame_id`` :data:`END_OF_RUN_FRAME`, the
+    state joints and **no point**, stamped with the time of the step that was not taken [ns].
 
     The plant publishes it once when its run ends, however it ends (``duration_s`` reached,
     a fault, a stop), so a controller can tell the end of a run from a silent plant (the
     ``floor/trajectory`` stream ends the same way: a message with no points).
     """
     msg = JointTrajectory()
-    msg.header.frame_id = "world"
+    msg.header.frame_id = END_OF_RUN_FRAME
     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp_ns), _NS)
     msg.joint_names = list(STATE_JOINTS)
     return msg
 
 
 def is_end_of_run_msg(msg: JointTrajectory) -> bool:
-    """True for the end-of-run marker of :func:`end_of_run_to_msg` (the state joints, no
-    point); a message with no point and other joints is malformed, not a marker."""
-    return len(msg.points) == 0 and list(msg.joint_names) == list(STATE_JOINTS)
+    """True for the end-of-run marker of :func:`end_of_run_to_msg` (its ``frame_id``, the
+    state joints, no point): an explicit signal, so an empty or truncated state is a bad
+    message, never an end (a forged marker can only command the fail-safe 0 A)."""
+    return (msg.header.frame_id == END_OF_RUN_FRAME and len(msg.points) == 0
+            and list(msg.joint_names) == list(STATE_JOINTS))
 
 
 def state_from_msg(msg: JointTrajectory) -> SuspensionState:

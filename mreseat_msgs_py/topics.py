@@ -38,6 +38,7 @@ __all__ = [
     "COIL_CURRENT",
     "COIL_CURRENT_CMD",
     "DIAGNOSTICS",
+    "END_OF_RUN_FRAME",
     "FLOOR_ACCEL",
     "FLOOR_JOINT",
     "FLOOR_TRAJECTORY",
@@ -127,6 +128,9 @@ FLOOR_JOINT = "floor"
 STATE_JOINTS: tuple[str, ...] = ("floor", "seat", "connector", "head")
 """Joint names of ``suspension/state``, in order: absolute vertical DOFs of the 6-DOF model."""
 
+END_OF_RUN_FRAME = "end_of_run"
+"""``header.frame_id`` of the ``suspension/state`` end-of-run marker (a state is ``world``)."""
+
 FLOOR_TRAJECTORY = TopicSpec(
     name="floor/trajectory",
     msg_type="trajectory_msgs/msg/JointTrajectory",
@@ -189,9 +193,10 @@ SUSPENSION_STATE = TopicSpec(
         "positions/velocities/accelerations = absolute vertical displacement/velocity/"
         "acceleration of each DOF; effort = [0, 0, I, 0]: the measured coil current I [A] "
         "driving the MRE (connector) during the step. Relative velocity = seat - floor "
-        "velocity; MRE deflection = connector - floor position. A message with the same "
-        "joints and no point marks the end of the run (the plant stopped stepping: the "
-        "duration reached, a fault or a stop; stamped with the step not taken): the "
+        "velocity; MRE deflection = connector - floor position. A message with frame_id "
+        "'end_of_run', the same joints and no point marks the end of the run (the plant "
+        "stopped stepping: the duration reached, a fault or a stop; stamped with the step "
+        "not taken): the "
         "controller commands 0 A and does not report a stale input"
     ),
 )

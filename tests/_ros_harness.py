@@ -100,5 +100,6 @@ def state_stream_ends_with_the_marker(bag: Path) -> bool:
     point) and it is the stream's last message (the plant's end of run)."""
     from mreseat.bags import iter_messages
 
-    empty = [len(msg.points) == 0 for _, _, msg in iter_messages(bag, "/suspension/state")]
+    empty = [len(msg.points) == 0 and msg.header.frame_id == "end_of_run"
+             for _, _, msg in iter_messages(bag, "/suspension/state")]
     return bool(empty) and empty[-1] and sum(empty) == 1

@@ -166,6 +166,7 @@ def test_end_of_run_marker_is_recognised_and_nothing_else_is() -> None:
     marker = wire.end_of_run_to_cdr(2_000_000_001)
     msg = deserialize_message(marker, JointTrajectory)
     assert (list(msg.joint_names), len(msg.points)) == (list(STATE_JOINTS), 0)
+    assert msg.header.frame_id == conv.END_OF_RUN_FRAME == "end_of_run"
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (2, 1)
     assert marker == bytes(serialize_message(conv.end_of_run_to_msg(2_000_000_001)))
     assert wire.is_end_of_run_cdr(marker)
@@ -175,7 +176,10 @@ def test_end_of_run_marker_is_recognised_and_nothing_else_is() -> None:
     state = wire.state_values_to_cdr(5, *([0.0] * 13))
     other = conv.end_of_run_to_msg(0)
     other.joint_names = ["floor"]  # no point, but not the state's joints: malformed
-    for data in (state, bytes(serialize_message(other)), b"\x00\x01\x00\x00garbage"):
+    empty = conv.end_of_run_to_msg(0)
+    empty.header.frame_id = "world"  # an empty state is not an end: explicit signal only
+    for data in (state, bytes(serialize_message(other)), bytes(serialize_message(empty)),
+                 b"\x00\x01\x00\x00garbage"):
         assert not wire.is_end_of_run_cdr(data)
 
 

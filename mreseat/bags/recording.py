@@ -22,6 +22,7 @@ from mreseat_core.errors import BagError
 from mreseat_msgs_py.topics import (
     COIL_CURRENT,
     COIL_CURRENT_CMD,
+    END_OF_RUN_FRAME,
     STATE_JOINTS,
     SUSPENSION_STATE,
 )
@@ -135,7 +136,7 @@ def read_recording(
                                                   optional=coil_topics):
         if name == topic:
             if (msgtype == SUSPENSION_STATE.msg_type and not message.points
-                    and list(message.joint_names) == list(STATE_JOINTS)):
+                    and message.header.frame_id == END_OF_RUN_FRAME):
                 continue  # the plant's end-of-run marker (no point): not a step
             rows.append(decoder.row(message, msgtype))
             stamps.append(stamp_ns(message.header.stamp))
