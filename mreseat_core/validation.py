@@ -28,6 +28,15 @@ def require_non_negative(name: str, value: float, unit: str = "") -> float:
     return value_f
 
 
+def require_seed(name: str, value: object) -> int:
+    """Return ``value`` as int if it is an integer >= 0 (a random seed), else raise
+    ParameterError (numpy refuses negative seeds with a bare ValueError)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or int(value) < 0:
+        msg = f"{name}={value!r} is invalid; expected an integer >= 0"
+        raise ParameterError(msg)
+    return int(value)
+
+
 def require_finite_array(name: str, values: ArrayLike, *, ndim: int = 1) -> NDArray[np.float64]:
     """Return ``values`` as a float array of ``ndim`` dimensions, non-empty and all finite."""
     array = np.asarray(values, dtype=float)

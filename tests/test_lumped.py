@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -142,6 +144,18 @@ def test_occupant_yaml_round_trip(tmp_path) -> None:  # type: ignore[no-untyped-
         path.write_text(text)
         with pytest.raises(ConfigError, match="must be a YAML mapping"):
             HumanParameters.from_yaml(path)
+    # issue 12: values that are not numbers, or out of range: a ConfigError naming the file
+    # and the field (they were a bare ValueError / TypeError traceback)
+    for text, shown in (("m1_kg: heavy\n", "m1_kg='heavy'"), ("m1_kg: [36]\n", "m1_kg=[36]"),
+                        ("m1_kg: null\n", "m1_kg=None"), ("m1_kg: true\n", "m1_kg=True"),
+                        ("m1_kg: '45'\n", "m1_kg='45'")):
+        path.write_text(text)
+        with pytest.raises(ConfigError, match=rf"heavy.yaml'?: {re.escape(shown)} is not a "
+                                              "number"):
+            HumanParameters.from_yaml(path)
+    path.write_text("m1_kg: -3\n")
+    with pytest.raises(ConfigError, match=r"heavy.yaml'?: m1_kg=-3.0 is out of range"):
+        HumanParameters.from_yaml(path)
 
 
 def test_cli_help_lists_every_subcommand(capsys: pytest.CaptureFixture[str]) -> None:

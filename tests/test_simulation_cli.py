@@ -53,3 +53,27 @@ def test_simulate_bad_inputs(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["simulate", "--duration", "-1"]) == 2
     with pytest.raises(SystemExit):
         main(["simulate", "--excitation", "pothole"])
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["simulate", "--seed", "-5"], "seed=-5 is invalid; expected an integer >= 0"),
+    (["simulate", "--duration", "1e7"],
+     "duration_s=10000000.0 at fs_hz=1000.0 gives 10000000000 samples; expected 2 to 36000000"),
+], ids=["negative-seed", "huge-duration"])
+def test_bad_input_is_a_clear_error_with_exit_2(argv: list[str], message: str,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 12: these ended in a numpy traceback (a negative seed; a 74.5 GiB allocation)."""
+    assert main([*argv, "--controller", "passive"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"ERROR: {message}"), err
+    assert "Traceback" not in err
+
+
+def test_a_bad_occupant_file_is_a_clear_error_with_exit_2(
+        tmp_path, capsys: pytest.CaptureFixture[str]) -> None:  # type: ignore[no-untyped-def]
+    occupant = tmp_path / "occupant.yaml"
+    occupant.write_text("m1_kg: heavy\n")
+    assert main(["human", "--occupant", str(occupant)]) == 2
+    err = capsys.readouterr().err
+    assert "m1_kg='heavy' is not a number" in err
+    assert "Traceback" not in err

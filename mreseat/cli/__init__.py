@@ -16,7 +16,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from mreseat_core.errors import MreseatError, ParameterError
+from mreseat_core.errors import ConfigError, MreseatError, ParameterError
 
 __all__ = ["build_parser", "main"]
 
@@ -58,7 +58,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args))
-    except ParameterError as err:
+    except (ParameterError, ConfigError) as err:  # invalid input: the usage exit code
         print(f"ERROR: {err}", file=sys.stderr)
         return 2
     except MreseatError as err:

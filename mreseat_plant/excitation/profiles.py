@@ -49,7 +49,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mreseat_core.errors import ParameterError
-from mreseat_core.validation import require_finite_array, require_non_negative, require_positive
+from mreseat_core.validation import (
+    require_finite_array,
+    require_non_negative,
+    require_positive,
+    require_seed,
+)
 from mreseat_plant.excitation.integrate import DEFAULT_HIGHPASS_HZ, integrate_acceleration
 
 __all__ = [
@@ -220,13 +225,19 @@ class FloorExcitation:
                                self.displacement_m + other.displacement_m, self.time_s)
 
 
+MAX_SAMPLES = 36_000_000
+"""Most samples of one excitation: 10 h at 1 kHz. A run keeps about fifteen float64 arrays of
+this length (excitation, states, currents, metrics: about 4 GB here); a longer record is
+split (``mreseat sweep`` or several runs), not allocated until memory runs out."""
+
+
 def _time(duration_s: float, fs_hz: float) -> NDArray[np.float64]:
     duration = require_positive("duration_s", duration_s, "s")
     fs = require_positive("fs_hz", fs_hz, "Hz")
     n = round(duration * fs)
-    if n < 2:
+    if not 2 <= n <= MAX_SAMPLES:
         msg = (f"duration_s={duration_s!r} at fs_hz={fs_hz!r} gives {n} samples; expected "
-               "at least 2")
+               f"2 to {MAX_SAMPLES} ({MAX_SAMPLES / 3.6e6:g} h at 1 kHz)")
         raise ParameterError(msg)
     return np.arange(n) / fs
 
@@ -309,7 +320,8 @@ def noise(
     if not (0.0 < lo < hi):
         msg = f"band_hz={band_hz!r} is out of range; expected 0 < low < high <= fs/2 Hz"
         raise ParameterError(msg)
-    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
+        require_seed("seed", seed))
     n = t.size
     n_block = max(n, round(require_non_negative("min_block_s", min_block_s, "s") * fs))
     spectrum = np.fft.rfft(rng.standard_normal(n_block))
@@ -424,4 +436,4 @@ def make_excitation(name: str, duration_s: float = 10.0, fs_hz: float = 1000.0,
     if factory is None:
         msg = f"excitation={name!r} is unknown; expected one of {EXCITATION_NAMES}"
         raise ParameterError(msg)
-    return factory(duration_s, fs_hz, int(seed))
+    return factory(duration_s, fs_hz, require_seed("seed", seed))

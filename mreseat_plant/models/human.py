@@ -95,7 +95,19 @@ class HumanParameters:
                 f"expected a subset of {sorted(known)}"
             )
             raise ConfigError(msg)
-        return cls(**{key: float(value) for key, value in data.items()})
+        values: dict[str, float] = {}
+        for key, value in data.items():
+            # float() would take "12" and True, and raise a bare TypeError on null or [36]
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                msg = (f"occupant model {str(path)!r}: {key}={value!r} is not a number; "
+                       "expected a positive number in the field's unit (e.g. m1_kg: 5.31)")
+                raise ConfigError(msg)
+            values[key] = float(value)
+        try:
+            return cls(**values)
+        except ParameterError as err:
+            msg = f"occupant model {str(path)!r}: {err}"
+            raise ConfigError(msg) from err
 
     def to_dict(self) -> dict[str, float]:
         """Plain mapping of field name to value, for YAML and JSON."""
