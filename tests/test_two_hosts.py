@@ -252,10 +252,10 @@ def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_
         time.sleep(OUTAGE_S)
         up_s = time.time()
         pair.set_link(pair.ns_b, up=True)
-        ended = wait_for(lambda: graph["plant"].proc.poll() is not None, AFTER_S + 15.0)
-        code = graph["plant"].proc.returncode
         shm = {name: shm_mappings(node.proc.pid) for name, node in graph.nodes.items()
                if node.proc.poll() is None}
+        ended = wait_for(lambda: graph["plant"].proc.poll() is not None, AFTER_S + 15.0)
+        code = graph["plant"].proc.returncode
     finally:
         graph.stop()
         left = pair.pids()
@@ -264,7 +264,7 @@ def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_
     assert not left, f"processes left in the namespaces: {left}"
     assert code == 0, out
     assert packets_before > 1000, packets_before  # the link carried the traffic
-    assert len(shm) >= 4, shm  # the nodes still running at the end (all but the plant)
+    assert len(shm) == len(graph.nodes), shm  # every node, running after the outage
     assert not any(shm.values()), shm  # UDP only: no shared-memory transport
 
     # --- B: the driver's own view: the commands it received, the currents it published
@@ -309,14 +309,21 @@ def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_
     # --- A: the plant reported the silent driver, went on stepping, and the loop resumed
     plant = statuses(graph.bag_a, "plant")
     assert any(s[0] < down_s and s[1] != ERROR for s in plant), plant  # healthy before
-    errors = [s for s in plant if s[1] == ERROR and s[0] > down_s
-              and s[2].startswith("coil_driver silent")]
+    # (the message joins every silent input's description with "; ")
+    silent_driver = "coil_driver silent: no message on /coil/current for "
+    errors = [s for s in plant if s[1] == ERROR and s[0] > down_s and silent_driver in s[2]]
     assert errors, plant
     first_error_s, _, message = errors[0]
     print(f"two hosts: the plant's ERROR {1e3 * (first_error_s - down_s):.1f} ms after the "
           f"link went down: {message!r}; its last status: {plant[-1][2]!r}")
     assert first_error_s - down_s < REPORT_WITHIN_S, (first_error_s - down_s, message)
-    assert message.startswith("coil_driver silent: no message on /coil/current for "), message
+    # Not asserted, reported: the controller (in A) stalls while the driver is unreachable
+    # (its reliable command writer blocks in publish() once its history is full of samples
+    # the driver never acknowledged), so the plant also reports the controller silent.
+    a_cmds = [t for t, _ in floats(graph.bag_a, "/coil/current_cmd") if down_s < t < up_s]
+    stall = max((b - a for a, b in zip([down_s, *a_cmds], [*a_cmds, up_s], strict=True)))
+    print(f"two hosts: the controller's longest pause in A during the outage {1e3 * stall:.0f} ms"
+          f" ({len(a_cmds)} commands in {up_s - down_s:.3f} s)")
     assert plant[-1][0] > up_s, plant[-1]
     assert plant[-1][1] != ERROR, plant[-1]  # resumed: WARN (it was silent) at worst
     a_currents = [c for c in floats(graph.bag_a, "/coil/current") if c[0] > up_s]
