@@ -42,7 +42,10 @@ return; the driver logged the trip naming its command topic and was ERROR in
 within a few periods of the outage; after the link returns commands reach the driver
 again, it follows them (its log says so), the plant's currents flow again and its status
 is no longer ERROR, the states were stepped throughout, and the run ends (exit 0); no
-process is left and the namespaces are gone.
+process is left and the namespaces are gone. Printed, not asserted (a node behaviour this
+test found, docs/node_graph.md "The driver on another host"): the controller in A stalls
+while the driver is unreachable, since its reliable command writer blocks in ``publish()``
+once its history is full of unacknowledged samples.
 """
 
 from __future__ import annotations
