@@ -85,9 +85,11 @@ def _records(n: int, seed: int) -> list[tuple[int, int, bytes]]:
 
 
 def _write_bag(path: Path, records: list[tuple[int, int, bytes]], *, fast: bool,
-               compressed: bool = False) -> str:
+               compressed: bool = False, flush_every: int = 0) -> str:
     """Write ``records`` into a new MCAP bag at ``path`` with ``bag_appender``'s write
-    (``fast``) or ``Writer.write``; returns the path that wrote."""
+    (``fast``) or ``Writer.write``; returns the path that wrote. ``flush_every`` > 0: the
+    chunk is closed (the path's own ``flush``) after every that many records, as the
+    recorder's ``chunk_period_s`` timer does."""
     writer = Writer(path, version=8, storage_plugin=StoragePlugin.MCAP)
     if compressed:
         writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
@@ -96,8 +98,11 @@ def _write_bag(path: Path, records: list[tuple[int, int, bytes]], *, fast: bool,
                  for topic, t in TOPIC_TYPES]
         appender = bag_appender(writer)
         write = appender.write if fast else writer.write
-        for i, log_ns, data in records:
+        flush = appender.flush if fast else mcap_append._flush_function(writer, fast=False)
+        for k, (i, log_ns, data) in enumerate(records):
             write(conns[i], log_ns, data)
+            if flush_every and k % flush_every == flush_every - 1:
+                assert flush()
     return appender.path if fast else LIBRARY_PATH
 
 
@@ -124,6 +129,27 @@ def test_direct_appending_writes_the_bag_rosbags_writes(tmp_path: Path) -> None:
         got = [(c.topic, t, bytes(d)) for c, t, d in reader.messages()]
     want = sorted(((TOPIC_TYPES[i][0], t, d) for i, t, d in records), key=lambda r: r[1])
     assert sorted(got, key=lambda r: r[1]) == want
+
+
+def test_time_bounded_chunks_are_the_same_bytes_on_both_paths(tmp_path: Path) -> None:
+    """Chunks closed by ``flush`` (the recorder's ``chunk_period_s``) at the same records:
+    the direct path and rosbags' ``Writer.write`` + ``McapWriter.close_chunk`` write the same
+    bag, and it has one chunk per flush (plus the last)."""
+    from mcap.reader import make_reader
+
+    records = _records(3000, seed=11)
+    assert _write_bag(tmp_path / "ref" / "bag", records, fast=False,
+                      flush_every=97) == LIBRARY_PATH
+    assert _write_bag(tmp_path / "fast" / "bag", records, fast=True,
+                      flush_every=97) == FAST_PATH
+    ref = (tmp_path / "ref" / "bag" / "bag.mcap").read_bytes()
+    assert (tmp_path / "fast" / "bag" / "bag.mcap").read_bytes() == ref
+    with (tmp_path / "fast" / "bag" / "bag.mcap").open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    assert len(summary.chunk_indexes) == -(-3000 // 97)
+    assert _write_bag(tmp_path / "once" / "bag", records, fast=True) == FAST_PATH
+    assert (tmp_path / "once" / "bag" / "bag.mcap").read_bytes() != ref  # boundaries matter
 
 
 def test_another_rosbags_version_falls_back_to_the_writer(

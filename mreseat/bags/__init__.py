@@ -11,7 +11,9 @@ One concept per module:
 * :mod:`~mreseat.bags.recording`: a graph run as arrays (:func:`read_recording`), decoded
   by the topic contract of :mod:`mreseat_msgs_py.topics`;
 * :mod:`~mreseat.bags.accel_signal`: one acceleration topic as an ISO 2631 sampled signal
-  (:func:`read_bag_signal`).
+  (:func:`read_bag_signal`);
+* :mod:`~mreseat.bags.recover`: a damaged MCAP bag (a killed writer, a cut file): detected
+  (:func:`damage`) and rebuilt from its complete messages (:func:`recover_bag`).
 
 Times are int nanoseconds at the bag boundary and float seconds after :func:`resample`.
 """
@@ -19,6 +21,7 @@ Times are int nanoseconds at the bag boundary and float seconds after :func:`res
 from mreseat.bags.accel_signal import is_bag_path, read_bag_signal
 from mreseat.bags.reader import (
     DEFAULT_ACCEL_FIELDS,
+    BagDamagedError,
     BagInfo,
     TopicInfo,
     bag_info,
@@ -26,6 +29,7 @@ from mreseat.bags.reader import (
     iter_messages,
 )
 from mreseat.bags.recording import Recording, read_recording
+from mreseat.bags.recover import RecoveryReport, damage, recover_bag
 from mreseat.bags.replay import ReplayConfig, load_floor, load_floor_acceleration
 from mreseat.bags.resampling import resample
 from mreseat.bags.series import TIME_SOURCES, Series, TimeSource, read_series
@@ -33,13 +37,16 @@ from mreseat.bags.series import TIME_SOURCES, Series, TimeSource, read_series
 __all__ = [
     "DEFAULT_ACCEL_FIELDS",
     "TIME_SOURCES",
+    "BagDamagedError",
     "BagInfo",
     "Recording",
+    "RecoveryReport",
     "ReplayConfig",
     "Series",
     "TimeSource",
     "TopicInfo",
     "bag_info",
+    "damage",
     "find_topic",
     "is_bag_path",
     "iter_messages",
@@ -48,5 +55,6 @@ __all__ = [
     "read_bag_signal",
     "read_recording",
     "read_series",
+    "recover_bag",
     "resample",
 ]

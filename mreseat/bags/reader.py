@@ -4,7 +4,9 @@ Reads rosbag2 bag directories (MCAP or sqlite3 storage, ``metadata.yaml``) and b
 files through :class:`rosbags.highlevel.AnyReader` with the ROS 2 Jazzy typestore, so bags
 written by ``ros2 bag record``, by ``rosbags``, by Foxglove or by the mreseat recorder all work.
 Errors of rosbags (and of the storage below it) become :class:`~mreseat_core.errors.BagError`
-naming the bag. Times are int nanoseconds at this boundary.
+naming the bag; a damaged MCAP bag (no ``metadata.yaml``, or a ``.mcap`` without its end: a
+writer killed, a file cut) is :class:`BagDamagedError`, whose message says why and suggests
+``mreseat bag recover`` (:mod:`mreseat.bags.recover`). Times are int nanoseconds at this boundary.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypedDict
 
+from mreseat.bags.recover import damage
 from mreseat_core.errors import BagError
 
 if TYPE_CHECKING:
@@ -23,6 +26,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_ACCEL_FIELDS",
+    "BagDamagedError",
     "BagInfo",
     "TopicInfo",
     "bag_info",
@@ -74,11 +78,23 @@ def _open(path: str | Path) -> AnyReader:
     if not bag.exists():
         msg = f"bag {str(bag)!r} does not exist; expected a rosbag2 directory or a .mcap file"
         raise BagError(msg)
+    problem = damage(bag)
+    if problem:
+        raise BagDamagedError(_damaged_message(bag, problem))
     try:
         return AnyReader([bag], default_typestore=_typestore())
     except Exception as err:
         msg = f"cannot open bag {str(bag)!r}: {err}"
         raise BagError(msg) from err
+
+
+class BagDamagedError(BagError):
+    """The bag's writer died or the file was cut: ``mreseat bag recover`` rebuilds it."""
+
+
+def _damaged_message(bag: Path, problem: str) -> str:
+    return (f"bag {str(bag)!r} is damaged: {problem}. Its complete messages can be "
+            f"salvaged into a new bag with: mreseat bag recover {str(bag)!r}")
 
 
 def find_topic(topics: list[str], name: str) -> str:

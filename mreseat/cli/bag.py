@@ -1,9 +1,15 @@
-"""``mreseat bag info|evaluate``: inspect bags and evaluate recorded runs (no ROS needed).
+"""``mreseat bag info|evaluate|recover``: inspect bags, evaluate recorded runs, rebuild a
+damaged bag (no ROS needed).
 
 ``info`` lists the topics, types, message counts and duration of a rosbag2 directory (MCAP
 or sqlite3) or bare ``.mcap`` file. ``evaluate`` gives the ISO 2631-1 summary (Wk, thesis
 Eqs 3-1..3-4) of the head, seat and floor accelerations of a bag recorded from the node
 graph, or of one scalar field of any bag (``--topic``/``--field``, resampled to ``--fs-hz``).
+``recover`` rebuilds an MCAP bag whose writer died (SIGKILL: no ``metadata.yaml``, no
+summary) or whose file was cut, from every complete message, into ``<bag>.recovered``
+(``--out``); the original is left untouched. Exit codes: 0 done, 1 a damaged or unreadable
+bag (``info``, ``evaluate``: the message suggests ``recover``) or nothing to recover, 2 a
+path that is not a bag.
 """
 
 from __future__ import annotations
@@ -16,7 +22,39 @@ from numpy.typing import NDArray
 
 from mreseat_core.strict_json import strict_json
 
-__all__ = ["command_evaluate", "command_info", "register"]
+__all__ = ["command_evaluate", "command_info", "command_recover", "register"]
+
+
+def command_recover(args: argparse.Namespace) -> int:
+    """Rebuild a damaged MCAP bag; 0 when messages were recovered, 1 when none, 2 when the
+    path is not a bag."""
+    from mreseat.bags.recover import NotABagError, recover_bag
+
+    try:
+        report = recover_bag(args.bag, args.out)
+    except NotABagError as err:
+        print(f"ERROR: {err}", file=sys.stderr)
+        return 2
+    info = report.as_dict()
+    if args.json:
+        print(strict_json(info))
+    elif not report.message_count:
+        print(f"{report.source}: no complete message to recover ({report.stopped or 'empty'}"
+              f"; {report.file_bytes} bytes); nothing written", file=sys.stderr)
+    else:
+        print(f"recovered {report.message_count} messages, {info['duration_s']:.3f} s "
+              f"(log time {report.start_time_ns} .. {report.end_time_ns} ns) into "
+              f"{report.output}")
+        for topic, entry in sorted(info["topics"].items()):
+            print(f"  {topic:<40} {entry['type']:<40} {entry['count']:>9}")
+        print(f"read {report.read_bytes} of {report.file_bytes} bytes, skipped "
+              f"{report.skipped_bytes} at the end"
+              + (f" ({report.stopped})" if report.stopped else " (the file was whole)")
+              + (f"; {report.partial_chunk_messages} messages from the cut chunk"
+                 if report.partial_chunk_messages else "")
+              + (f"; {report.skipped_records} unusable records skipped"
+                 if report.skipped_records else ""))
+    return 0 if report.message_count else 1
 
 
 def command_info(args: argparse.Namespace) -> int:
@@ -89,3 +127,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                     help="initial seconds dropped (filter settling)")
     ev.add_argument("--json", action="store_true", help="one JSON document on stdout")
     ev.set_defaults(func=command_evaluate)
+    rec = sub.add_parser("recover", help="rebuild a bag whose writer died or that was cut")
+    rec.add_argument("bag", help="rosbag2 directory holding one .mcap, or a .mcap file")
+    rec.add_argument("--out", default=None,
+                     help="new bag directory (default <bag>.recovered; must not exist)")
+    rec.add_argument("--json", action="store_true", help="one JSON document on stdout")
+    rec.set_defaults(func=command_recover)

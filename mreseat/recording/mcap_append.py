@@ -73,6 +73,10 @@ class BagAppender:
     path: AppendPath
     fallback_reason: str = ""
     """Why :data:`LIBRARY_PATH` was taken ('' on :data:`FAST_PATH`)."""
+    flush: Callable[[], bool] = lambda: False
+    """Close the open chunk if it holds a message and flush the file to the OS (both paths,
+    the same bytes); True when a chunk was closed. The recorder calls it every
+    ``chunk_period_s``: what a SIGKILL can lose is the open chunk."""
 
 
 def installed_rosbags_version() -> str:
@@ -124,8 +128,35 @@ def bag_appender(writer: Writer) -> BagAppender:
     """
     problem = _fast_path_problem(writer)
     if problem:
-        return BagAppender(writer.write, LIBRARY_PATH, problem)
-    return BagAppender(_append_function(writer), FAST_PATH)
+        return BagAppender(writer.write, LIBRARY_PATH, problem, _flush_function(writer, False))
+    return BagAppender(_append_function(writer), FAST_PATH, "", _flush_function(writer, True))
+
+
+def _flush_function(writer: Writer, fast: bool) -> Callable[[], bool]:
+    """``flush()`` of :class:`BagAppender`: close the open chunk if it holds a message (with
+    :func:`_close_chunk` on the fast path, rosbags' ``McapWriter.close_chunk`` otherwise:
+    the same bytes) and flush the file object to the OS.
+
+    A writer without an MCAP chunk (another storage or rosbags version) only flushes its
+    file, if it has one."""
+    storage = getattr(writer, "storage", None)
+    close_chunk = getattr(storage, "close_chunk", None)
+
+    def flush() -> bool:
+        closed = False
+        chunk = getattr(storage, "chunk", None)
+        if chunk is not None and getattr(chunk, "msgs", None) and close_chunk is not None:
+            if fast:
+                _close_chunk(cast("McapWriter", storage))
+            else:
+                close_chunk()
+            closed = True
+        bio = getattr(storage, "bio", None)
+        if bio is not None and hasattr(bio, "flush"):
+            bio.flush()
+        return closed
+
+    return flush
 
 
 def _append_function(writer: Writer) -> WriteFunction:
