@@ -16,6 +16,18 @@ The records go into the writer's open MCAP chunk directly
 (:func:`mreseat.recording.mcap_append.bag_appender`: the same bag bytes as
 ``Writer.write``) with the rosbags version that was checked, else through ``Writer.write``;
 ``/diagnostics`` (``recorder_path``) and the launcher's run summary say which.
+
+Crash safety: the open chunk is closed and the file flushed to the OS every
+``chunk_period_s`` (default 0.1 s of wall time; also at 1 MiB as before), on both write
+paths, so a SIGKILLed recorder leaves a bag whose complete chunks (schemas and channels
+included: they travel in the first chunk) ``mreseat bag recover`` salvages; what is lost is
+the open chunk, at most ``chunk_period_s`` plus the deferral of a busy loop (<= 0.05 s).
+
+Bad input is never fatal: a message whose stamp cannot be a log time (negative, nanosec
+>= 1e9, more than a day ahead of the wall clock) or whose bytes are too short to hold one is
+recorded as received with the latest usable stamp as its log time
+(:class:`mreseat.recording.log_time.LogClock`), counted (``bad_stamps`` and
+``bad_messages`` in ``/diagnostics``, which then says WARN) and logged (throttled).
 """
 
 from __future__ import annotations
@@ -29,8 +41,9 @@ from typing import Any
 
 from rclpy.qos import HistoryPolicy, QoSProfile
 
+from mreseat.recording.log_time import LogClock
 from mreseat.recording.mcap_append import bag_appender
-from mreseat.recording.stamps import STAMP, stamp_offset
+from mreseat.recording.stamps import stamp_offset
 from mreseat.runtime.graph_node import GraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
@@ -67,6 +80,13 @@ class RecorderParameters:
     )
     diagnostics_period_s: float = param(
         1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
+    )
+    chunk_period_s: float = param(
+        0.1,
+        "Close the open MCAP chunk and flush the file at least this often [s, wall clock]: "
+        "the most a SIGKILL loses (0 = only at 1 MiB)",
+        low=0.0,
+        high=60.0,
     )
 
     def __post_init__(self) -> None:
@@ -107,9 +127,11 @@ class RecorderNode(GraphNode):
             raise BagError(msg) from err
         appender = bag_appender(self._writer)
         self._bag_write = appender.write
+        self._bag_flush = appender.flush
         self.record_path("recorder", appender.path, appender.fallback_reason)
         self._open = True
-        self._latest_ns = 0
+        self._log_clock = LogClock()
+        self.chunks_closed = 0
         self._subs: dict[str, Any] = {}
         self._conns: dict[str, Any] = {}
         self.counts: dict[str, int] = {}
@@ -125,6 +147,12 @@ class RecorderNode(GraphNode):
             )
         if self.params.discover_period_s > 0.0:
             self.create_timer(self.params.discover_period_s, self._discover)
+        if self.params.chunk_period_s > 0.0:
+            from rclpy.clock import Clock
+            from rclpy.clock_type import ClockType
+
+            self.create_timer(self.params.chunk_period_s, lambda: self.defer(self.flush),
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.start_diagnostics(self.params.diagnostics_period_s)
         self.get_logger().info(f"recording {len(self._subs)} topics into {self.bag_path}")
 
@@ -163,14 +191,20 @@ class RecorderNode(GraphNode):
             self.last_receive_s = time.monotonic()
         if self.params.log_time == "wall":
             log_ns = time.time_ns()
-        elif offset is not None and len(data) >= offset + 8:
-            sec, nanosec = STAMP.unpack_from(data, offset)
-            log_ns = sec * 1_000_000_000 + nanosec
-            self._latest_ns = max(self._latest_ns, log_ns)
         else:
-            log_ns = self._latest_ns
+            bad = self._log_clock.bad_stamps
+            log_ns = self._log_clock.from_bytes(data, offset)
+            if self._log_clock.bad_stamps != bad:
+                # recorded all the same (the bytes as received), with the fallback log time
+                self.bad_message(topic, ValueError(
+                    f"{self._log_clock.last_problem}; recorded at log time {log_ns} ns"))
         self._bag_write(self._conns[topic], log_ns, data)
         self.counts[topic] += 1
+
+    def flush(self) -> None:
+        """Close the open chunk (if it holds a message) and flush the bag file to the OS."""
+        if self._open and self._bag_flush():
+            self.chunks_closed += 1
 
     def _discover(self) -> None:
         for name, types in self.get_topic_names_and_types():
@@ -187,6 +221,8 @@ class RecorderNode(GraphNode):
     def diagnostic_values(self) -> dict[str, float | int | str]:
         values = super().diagnostic_values()
         values["messages"] = sum(self.counts.values())
+        values["bad_stamps"] = self._log_clock.bad_stamps
+        values["chunks_closed"] = self.chunks_closed
         values["bag_path"] = str(self.bag_path)
         return values
 

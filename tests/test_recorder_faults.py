@@ -1,0 +1,206 @@
+"""The recorder under faults, in real processes: SIGKILLed mid-stream, and fed bad messages.
+
+A publisher process (:data:`PUBLISHER`) streams the graph's message types in real time at
+500 Hz per topic, each stamped with the wall clock when it is published, to a recorder
+process (``mreseat.nodes.recorder_node``). The reference for what a kill may lose is that
+wall clock: the test notes ``time.time_ns()`` right before the SIGKILL, and the recovered
+bag's last log time (the stamp of the last message salvaged) must be within
+:data:`MAX_LOSS_S` of it. The injecting mode sends garbage bytes and stamps that cannot be a
+log time (-1, 2038, nanosec >= 1e9) between good messages.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from _ros_harness import ros_env, start, stop, wait_for
+from mcap.reader import make_reader
+from rosbags.highlevel import AnyReader
+
+from mreseat.bags import bag_info, damage, recover_bag
+
+pytestmark = pytest.mark.ros
+
+MAX_LOSS_S = 0.25
+"""What a SIGKILL may lose (issue 12), against the recorder's chunk_period_s of 0.1 s."""
+TOPICS = ("/head/accel", "/coil/current", "/suspension/state")
+
+PUBLISHER = r"""
+import sys, time
+import rclpy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from geometry_msgs.msg import AccelStamped
+from std_msgs.msg import Float64
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+mode = sys.argv[1]
+rclpy.init()
+node = rclpy.create_node("stream")
+qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+accel = node.create_publisher(AccelStamped, "/head/accel", qos)
+current = node.create_publisher(Float64, "/coil/current", qos)
+state = node.create_publisher(JointTrajectory, "/suspension/state", qos)
+while accel.get_subscription_count() == 0 or state.get_subscription_count() == 0:
+    rclpy.spin_once(node, timeout_sec=0.05)
+time.sleep(0.5)
+print("streaming", flush=True)
+
+def stamped(msg, ns):
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+    return msg
+
+def good(k):
+    ns = time.time_ns()
+    a = stamped(AccelStamped(), ns)
+    a.accel.linear.z = float(k)
+    accel.publish(a)
+    current.publish(Float64(data=0.001 * (k % 2000)))
+    s = stamped(JointTrajectory(), ns)
+    s.joint_names = ["floor", "seat", "connector", "head"]
+    s.points = [JointTrajectoryPoint(positions=[0.0] * 4, velocities=[0.0] * 4,
+                                     accelerations=[0.0] * 4, effort=[0.0, 0.0, 1.0, 0.0])]
+    state.publish(s)
+
+def bad():
+    a = AccelStamped()
+    a.header.stamp.sec = -1  # the stamp -1 of issue 12
+    accel.publish(a)
+    a.header.stamp.sec = 2**31 - 1  # 2038: far ahead of the wall clock
+    accel.publish(a)
+    accel.publish(b"\x00\x01\x00\x00" + bytes.fromhex("ffffffff") + b"garbage bytes")
+    accel.publish(b"\x00\x01\x00\x00\x05\x00\x00\x00\x00\xca\x9a\x3b")  # nanosec 1e9
+    print("injected", flush=True)
+
+k = 0
+period = 0.002
+next_t = time.monotonic()
+end = time.monotonic() + float(sys.argv[2])
+while time.monotonic() < end:
+    good(k)
+    k += 1
+    if mode == "inject" and k == 300:
+        bad()
+    next_t += period
+    time.sleep(max(0.0, next_t - time.monotonic()))
+print("done", k, flush=True)
+rclpy.shutdown()
+"""
+
+
+def _recorder(out: Path, name: str, env: dict[str, str], *extra: str) -> Any:
+    topics = "[" + ",".join(f"'{t}'" for t in (*TOPICS, "/diagnostics")) + "]"
+    return start([sys.executable, "-m", "mreseat.nodes.recorder_node", "--ros-args",
+                  "-p", f"output_dir:={out}", "-p", f"bag_name:={name}",
+                  "-p", f"topics:={topics}", "-p", "diagnostics_period_s:=0.2", *extra], env)
+
+
+def _bytes_on_disk(bag: Path) -> int:
+    files = list(bag.glob("*.mcap"))
+    return files[0].stat().st_size if files else 0
+
+
+def _readable_by_both(bag: Path) -> tuple[int, int]:
+    """(messages, last log time [ns]) through rosbags' AnyReader; the mcap reader agrees."""
+    with AnyReader([bag]) as reader:
+        times = [t for _, t, _ in reader.messages(
+            connections=[c for c in reader.connections if c.topic != "/diagnostics"])]
+        total = reader.message_count
+    with next(bag.glob("*.mcap")).open("rb") as f:
+        assert sum(1 for _ in make_reader(f).iter_messages()) == total
+    return total, max(times)
+
+
+def _kill_and_recover(tmp_path: Path, env: dict[str, str], name: str, wait_s: float,
+                      *extra: str) -> float:
+    """Start a recorder, let it record ``wait_s`` of the stream, SIGKILL it; returns the
+    log time lost before the kill [s], after checking the recovered bag."""
+    rec = _recorder(tmp_path, name, env, *extra)
+    bag = tmp_path / name
+    try:
+        assert wait_for(lambda: _bytes_on_disk(bag) > 20_000, 20.0), stop(rec)
+        time.sleep(wait_s)
+        kill_ns = time.time_ns()
+        os.killpg(rec.pid, signal.SIGKILL)
+        rec.wait(timeout=5)
+    finally:
+        out = stop(rec)
+    assert rec.returncode == -signal.SIGKILL, out
+    assert not (bag / "metadata.yaml").exists()
+    assert "no metadata.yaml" in damage(bag)
+    report = recover_bag(bag)
+    assert report.message_count > 0, report
+    count, last_ns = _readable_by_both(Path(report.output))
+    assert count == report.message_count
+    assert set(TOPICS) <= set(report.topics)
+    return (kill_ns - last_ns) * 1e-9
+
+
+@pytest.mark.slow
+def test_a_sigkilled_recorder_leaves_a_bag_recover_salvages_to_the_last_tenth(
+        tmp_path: Path) -> None:
+    """Three kills at seeded random times: at most 0.25 s of log time lost each; with the
+    old size-only chunks (``chunk_period_s:=0``) the same kill loses far more."""
+    env = ros_env()
+    pub = start([sys.executable, "-c", PUBLISHER, "stream", "60"], env)
+    pick = random.Random(12)
+    try:
+        losses = [_kill_and_recover(tmp_path, env, f"kill{i}", pick.uniform(0.3, 1.5))
+                  for i in range(3)]
+        assert all(0.0 <= loss <= MAX_LOSS_S for loss in losses), losses
+        old = _kill_and_recover(tmp_path, env, "size_only", 1.2, "-p", "chunk_period_s:=0.0")
+    finally:
+        stop(pub)
+    print(f"lost per kill: {[f'{x:.3f}' for x in losses]} s; size-only chunks: {old:.3f} s")
+    assert old > MAX_LOSS_S  # the test tells the two apart
+
+
+def test_bad_messages_are_recorded_counted_and_reported_never_fatal(tmp_path: Path) -> None:
+    """Garbage bytes, stamp -1, a 2038 stamp and nanosec 1e9 on ``/head/accel``: the recorder
+    records them, counts them (``bad_stamps``, ``bad_messages``), says WARN in
+    ``/diagnostics``, keeps recording and closes the bag on SIGINT."""
+    env = ros_env()
+    rec = _recorder(tmp_path, "bad", env)
+    pub = start([sys.executable, "-c", PUBLISHER, "inject", "2.5"], env)
+    bag = tmp_path / "bag_unused"
+    try:
+        pub_out = ""
+        assert wait_for(lambda: pub.poll() is not None, 40.0)
+        pub_out = stop(pub)
+        assert "injected" in pub_out, pub_out
+        assert "done" in pub_out, pub_out
+        time.sleep(0.6)  # a diagnostics period or two after the last message
+        assert rec.poll() is None, stop(rec)  # alive
+        os.killpg(rec.pid, signal.SIGINT)
+        rec.wait(timeout=15)
+    finally:
+        stop(pub)
+        out = stop(rec)
+    assert rec.returncode == 0, out
+    assert "Traceback" not in out, out
+    bag = tmp_path / "bad"
+    info = bag_info(bag)  # closed: metadata.yaml and summary written
+    sent = int(pub_out.split("done")[1].split()[0])
+    accel = info["topics"]["/head/accel"]["count"]
+    assert accel == sent + 4, (accel, sent)  # every good one and the four bad ones
+    assert info["topics"]["/suspension/state"]["count"] == sent
+    with AnyReader([bag]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/head/accel"]
+        raw = [(t, bytes(d)) for _, t, d in reader.messages(connections=conns)]
+        diag = [reader.deserialize(d, c.msgtype) for c, _, d in reader.messages(
+            connections=[c for c in reader.connections if c.topic == "/diagnostics"])]
+    assert any(b"garbage bytes" in d for _, d in raw)
+    assert all(0 < t < time.time_ns() for t, _ in raw)  # every log time a usable one
+    statuses = [s for arr in diag for s in arr.status if s.name.endswith("recorder")]
+    last = statuses[-1]
+    values = {kv.key: kv.value for kv in last.values}
+    assert values["bad_stamps"] == "4", values
+    assert values["bad_messages"] == "4", values
+    assert last.level == 1  # WARN
+    assert "ignored bad message on '/head/accel'" in out or "bad message" in out, out
