@@ -4,12 +4,18 @@ Issue 11's two-host test. Two network namespaces joined by a veth pair
 (``tests/_netns.py``: created by the test as root, removed afterwards even on failure;
 skipped, with the reason printed, only where namespaces cannot be created): namespace A
 holds the excitation, the plant, the controller and a recorder, namespace B the simulated
-coil driver (real time, its 20 ms ``command_timeout_s`` watchdog, the ideal coil) and a
-second recorder of what B sees (``coil/current_cmd`` as the driver receives it,
-``coil/current`` as it publishes it, ``/diagnostics``; log time = reception wall time).
-After ~2 s of healthy real-time stepping the driver's end of the link (in B) is taken
-down for ~1 s, then up again. The plant runs with ``fault_timeout_s`` 10 s, longer than
-the outage, so the run survives it.
+coil driver (real time, its 20 ms ``command_timeout_s`` watchdog; the ideal coil, and the
+lag coil with its 200 A/s ramp to 0 A) and a second recorder of what B sees
+(``coil/current_cmd`` as the driver receives it, ``coil/current`` as it publishes it,
+``/diagnostics``; log time = reception wall time). The loop's nodes (plant, controller,
+coil driver) run SCHED_FIFO 50 as ``scheduling:=realtime`` runs them (what a lab would do;
+README, "Safety and failure behaviour": at the ordinary priority the driver's watchdog
+misses its time under load), and so do the two recorders, the test's clocks: at the
+ordinary priority on this loaded VM the driver once tripped 102 ms after its last command
+(its process not scheduled) and the recorders received in bursts, up to 0.2 s late.
+After ~2 s of healthy real-time stepping the driver's end of the link (in B) is taken down
+for ~1 s, then up again. The plant runs with ``fault_timeout_s`` 10 s, longer than the
+outage, so the run survives it.
 
 DDS across the two namespaces:
 
@@ -34,9 +40,11 @@ DDS across the two namespaces:
 The references are independent of the nodes' claims: the test's own wall clock at the
 link's down and up, the two bags' time stamps (B: when the commands and currents were seen
 in B; A: the plant's ``/diagnostics`` header stamps, the states stepped) and the driver's
-log. Asserted: the driver's measured current is 0 A within ``command_timeout_s`` + 2
-periods (the bound of ``mreseat/nodes/coil_driver_node.py``, ideal coil: no ramp time) +
-a wake-up allowance after the last command it received, and stays 0 A until commands
+log. Asserted: the driver's measured current is 0 A within ``command_timeout_s`` + the
+ramp ``I / S`` + 2 periods (the bound of ``mreseat/nodes/coil_driver_node.py``; the ideal
+coil: no ramp) + a wake-up allowance after the last command it received, ramping down by
+at most ``S dt`` per period (the lag coil: in at least ``ceil(I / (S dt))`` steps), and
+stays 0 A until commands
 return; the driver logged the trip naming its command topic and was ERROR in
 ``/diagnostics``; the plant reported the silent driver (ERROR naming ``/coil/current``)
 within a few periods of the outage; after the link returns commands reach the driver
@@ -51,7 +59,9 @@ once its history is full of unacknowledged samples.
 from __future__ import annotations
 
 import contextlib
+import itertools
 import json
+import math
 import os
 import signal
 import subprocess
@@ -89,10 +99,15 @@ WAKE_UP_ALLOWANCE_S = 0.03
 """Scheduling delay allowed on top of the driver's bound, on this loaded 2-vCPU VM: the
 driver's timer wake-up and the B recorder's reception of both messages."""
 REPORT_WITHIN_S = 0.3
-"""The plant's ERROR after the link went down: 50 ticks (50 ms) without a current, plus
-the last samples in flight, the delivery to the recorder and late ticks under load (the
-same allowance as tests/test_plant_faults.py)."""
+"""The plant's ERROR after the last command crossed the link: 50 ticks (50 ms) without a
+current, plus late ticks under load (the same allowance as tests/test_plant_faults.py)."""
 ERROR = 2
+LAG_SLEW_A_PER_S = 200.0
+"""The lag model's slew limit (the driver's default ``slew_rate_a_per_s``), the rate of its
+ramp to 0 A."""
+FIFO_PRIORITY = 50
+"""SCHED_FIFO priority of the loop's nodes and of the recorders (the value of
+config/scheduling_realtime.yaml; the test runs as root, as the namespaces need)."""
 OFF_CURRENT_A = 0.5
 """The skyhook's off current: the commands are 0.5 or 2 A, so the driver's 0 A is its
 fail-safe, never a command."""
@@ -138,7 +153,7 @@ class TwoHostGraph:
     """Excitation, plant, controller and recorder in namespace A; coil driver and recorder
     in namespace B; one process each."""
 
-    def __init__(self, pair: NetnsPair, tmp: Path, duration_s: float) -> None:
+    def __init__(self, pair: NetnsPair, tmp: Path, duration_s: float, model: str) -> None:
         self.pair = pair
         self.env = dds_env()
         self.summary_path = tmp / "summary.json"
@@ -146,20 +161,24 @@ class TwoHostGraph:
         self.bag_b = tmp / "b"
         self.nodes: dict[str, Node] = {}
         rt = "time_mode:=realtime"
+        fifo = f"thread_priority:={FIFO_PRIORITY}"  # as scheduling:=realtime (module doc)
         try:
-            self._add("recorder_b", pair.ns_b, "recorder_node", f"output_dir:={tmp}",
+            self._add("recorder_b", pair.ns_b, "recorder_node", fifo, f"output_dir:={tmp}",
                       "bag_name:=b", "log_time:=wall",
                       "topics:=['/coil/current_cmd', '/coil/current', '/diagnostics']")
-            self._add("coil_driver", pair.ns_b, "coil_driver_node", rt, "model:=ideal",
+            self._add("coil_driver", pair.ns_b, "coil_driver_node", rt, fifo,
+                      f"model:={model}",
                       f"command_timeout_s:={COMMAND_TIMEOUT_S}")
-            self._add("recorder", pair.ns_a, "recorder_node", f"output_dir:={tmp}",
+            self._add("recorder", pair.ns_a, "recorder_node", fifo, f"output_dir:={tmp}",
                       "bag_name:=a", "log_time:=wall")
             # never 0 A while healthy: every loss of the commands trips the watchdog
-            self._add("controller", pair.ns_a, "controller_node", rt, "controller:=skyhook",
+            self._add("controller", pair.ns_a, "controller_node", rt, fifo,
+                      "controller:=skyhook",
                       f"options:='{{off_current_a: {OFF_CURRENT_A}}}'")
             self._add("excitation", pair.ns_a, "excitation_node", rt, "duration_s:=120.0",
                       "profile:=bell412-noise")
-            self._add("plant", pair.ns_a, "plant_node", rt, f"duration_s:={duration_s}",
+            self._add("plant", pair.ns_a, "plant_node", rt, fifo,
+                      f"duration_s:={duration_s}",
                       f"summary_path:={self.summary_path}", "publish_sensor_topics:=false",
                       f"fault_timeout_s:={FAULT_TIMEOUT_S}")
         except BaseException:
@@ -240,9 +259,10 @@ def pair() -> Iterator[NetnsPair]:
     assert not created.exists(), "the namespaces were not removed"
 
 
+@pytest.mark.parametrize("model", ["ideal", "lag"])
 def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_resumes(
-        pair: NetnsPair, tmp_path: Path) -> None:
-    graph = TwoHostGraph(pair, tmp_path, duration_s=HEALTHY_S + OUTAGE_S + AFTER_S)
+        pair: NetnsPair, tmp_path: Path, model: str) -> None:
+    graph = TwoHostGraph(pair, tmp_path, HEALTHY_S + OUTAGE_S + AFTER_S, model)
     try:
         assert wait_for(lambda: graph["plant"].saw("stepping"), 60.0), graph.output()
         time.sleep(HEALTHY_S)
@@ -279,22 +299,38 @@ def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_
     resumed = [c for c in cmds if c[0] > up_s]
     assert resumed, "no command reached the driver after the link returned\n" + out
     first_back_s = resumed[0][0]
-    zero = [c for c in currents if last_cmd_s < c[0] < first_back_s and c[1] == 0.0]
-    assert zero, currents[-20:]
-    zero_after_s = zero[0][0] - last_cmd_s
-    held = [c for c in currents if zero[0][0] <= c[0] < first_back_s]
+    # The driver's 0 A of the outage: the run of 0 A currents that lasts until commands
+    # come back, and the ramp down to it (each step at most S dt: the ideal coil at once).
+    # The times are the B recorder's receptions; under load the driver's own may lag them,
+    # which WAKE_UP_ALLOWANCE_S covers.
+    after = [c for c in currents if last_cmd_s < c[0] < first_back_s]
+    assert after, currents[-20:]
+    nonzero = [k for k, c in enumerate(after) if c[1] != 0.0]
+    first_zero = nonzero[-1] + 1 if nonzero else 0
+    held = after[first_zero:]  # 0 A for the rest of the outage
+    assert held, after[-20:]
+    zero_after_s = held[0][0] - last_cmd_s
+    start = first_zero
+    while start > 0 and after[start - 1][1] >= after[start][1]:
+        start -= 1
+    ramp = [c[1] for c in after[start:first_zero + 1]]  # from its top down to 0 A
+    slew_a_per_s = LAG_SLEW_A_PER_S if model == "lag" else math.inf
+    bound_s = COMMAND_TIMEOUT_S + ramp[0] / slew_a_per_s + 2 * PERIOD_S + WAKE_UP_ALLOWANCE_S
     print(f"two hosts: link down for {up_s - down_s:.3f} s; the driver's last command "
           f"{1e3 * (last_cmd_s - down_s):.1f} ms after the down ({last_cmd_a:.3f} A), its "
-          f"0 A {1e3 * zero_after_s:.1f} ms after that command (bound "
-          f"{1e3 * COMMAND_TIMEOUT_S:.0f} ms + 2 periods + {1e3 * WAKE_UP_ALLOWANCE_S:.0f} ms),"
+          f"{model} coil: 0 A {1e3 * zero_after_s:.1f} ms after that command, ramped from "
+          f"{ramp[0]:.3f} A in {len(ramp) - 1} steps (bound {1e3 * bound_s:.1f} ms),"
           f" {len(held)} currents published at 0 A, then the first command back "
           f"{1e3 * (first_back_s - up_s):.1f} ms after the up ({len(resumed)} after it)")
     # the outage cut the commands: the last one came before the link went down (plus what
     # was in flight), none during it
     assert last_cmd_s < down_done_s + 0.05, last_cmd_s - down_done_s
     assert last_cmd_a >= OFF_CURRENT_A, last_cmd_a
-    assert zero_after_s <= COMMAND_TIMEOUT_S + 2 * PERIOD_S + WAKE_UP_ALLOWANCE_S, zero_after_s
-    assert all(c[1] == 0.0 for c in held), held  # 0 A for the rest of the outage
+    assert zero_after_s <= bound_s, (zero_after_s, bound_s)
+    falls = [a - b for a, b in itertools.pairwise(ramp)]
+    assert all(0.0 <= f <= slew_a_per_s * PERIOD_S + 1e-9 for f in falls), ramp
+    if model == "lag":
+        assert len(ramp) - 1 >= math.ceil(ramp[0] / (slew_a_per_s * PERIOD_S) - 1e-9), ramp
     assert len(held) > 0.5 * OUTAGE_S * RATE_HZ, len(held)  # and the driver kept publishing
     assert any(c[1] > 0.0 for c in currents if c[0] > first_back_s), "not following again"
 
@@ -317,9 +353,16 @@ def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_
     errors = [s for s in plant if s[1] == ERROR and s[0] > down_s and silent_driver in s[2]]
     assert errors, plant
     first_error_s, _, message = errors[0]
-    print(f"two hosts: the plant's ERROR {1e3 * (first_error_s - down_s):.1f} ms after the "
-          f"link went down: {message!r}; its last status: {plant[-1][2]!r}")
-    assert first_error_s - down_s < REPORT_WITHIN_S, (first_error_s - down_s, message)
+    # the link was up until the last command crossed it (B's recorder saw it; the currents
+    # crossed the other way until then too): the reference for the plant, independent of
+    # the plant and of how long the `ip` command took to return under load
+    print(f"two hosts: the plant's ERROR {1e3 * (first_error_s - last_cmd_s):.1f} ms after the "
+          f"last command crossed the link: {message!r}; its last status: {plant[-1][2]!r}")
+    summary: dict[str, Any] = json.loads(graph.summary_path.read_text())
+    load = (f"plant: {summary.get('deadline_misses_per_10000')} deadline misses per 10000 "
+            f"steps; load average {os.getloadavg()[0]:.1f}")
+    assert first_error_s - last_cmd_s < REPORT_WITHIN_S, (first_error_s - last_cmd_s, message,
+                                                          load)
     # Not asserted, reported: the controller (in A) stalls while the driver is unreachable
     # (its reliable command writer blocks in publish() once its history is full of samples
     # the driver never acknowledged), so the plant also reports the controller silent.
@@ -340,7 +383,6 @@ def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_
     states = [t for t, _, _ in iter_messages(graph.bag_a, "/suspension/state")]
     during = [t for t in states if down_s * 1e9 < t < up_s * 1e9]
     assert len(during) > 0.5 * OUTAGE_S * RATE_HZ, len(during)  # stepped through the outage
-    summary: dict[str, Any] = json.loads(graph.summary_path.read_text())
     assert summary["silences_coil_driver"] >= 1, summary
     assert summary["steps"] == round((HEALTHY_S + OUTAGE_S + AFTER_S) * RATE_HZ), summary
 
