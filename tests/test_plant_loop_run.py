@@ -84,7 +84,8 @@ class Rig:
         self.loop.floor.arrived()
         x = np.array(indices, dtype=float)
         stamps = np.array([round(k * 1e9 / RATE_HZ) for k in indices], dtype=np.int64)
-        self.loop.floor.add(stamps, x, 10 * x, 100 * x, self.loop.k_next)
+        assert self.loop.floor.add(stamps, x, 10 * x, 100 * x, self.loop.k_next), (
+            self.loop.floor.last_rejection)
         self.loop.step_if_ready()
 
     def start(self) -> None:
@@ -184,7 +185,7 @@ def test_lockstep_waits_for_a_floor_sample_that_comes_after_the_reply() -> None:
     rig.start()
     rig.loop.current(0.5)
     assert len(rig.published) == 1  # sample 1 not here
-    rig.floor([2, 1])
+    rig.floor([1, 2])
     assert [k for k, _, _ in rig.published] == [0, 1]
     assert rig.currents == [0.0, 0.5]
 
@@ -399,7 +400,10 @@ def test_realtime_a_late_tick_catches_up_and_counts_misses_and_held_currents() -
 
 
 def test_realtime_a_missing_floor_sample_repeats_the_last_one() -> None:
-    rig = realtime(floor=[0, 2])
+    rig = realtime(floor=[0])
+    rig.clock.t_s = 8.0 + 1.5 * DT
+    rig.loop.tick()  # step 1 is due, its sample is late: sample 0 again
+    rig.floor([1, 2])  # the late sample comes with the next one
     rig.clock.t_s = 8.0 + 2.5 * DT
     rig.loop.tick()
     calls = rig.stepper.calls
@@ -473,7 +477,8 @@ def test_summary_of_a_lockstep_run() -> None:
         "commands_seen", "held_currents", "longest_gap_ticks_current",
         "longest_gap_ticks_command", "longest_gap_ticks_floor", "silences_coil_driver",
         "silences_controller", "silences_excitation", "deadline_misses",
-        "deadline_misses_per_10000", "floor_underruns", "overflow_samples", "bad_messages",
+        "deadline_misses_per_10000", "floor_underruns", "overflow_samples",
+        "rejected_floor_chunks", "rejected_floor_samples", "bad_messages",
         "level", "status", "error", "stop_reason", "fault_node", "fault_step", "fault_topic",
         "latency_p50_s", "latency_p99_s", "latency_max_s"]
     assert summary["time_mode"] == "lockstep"

@@ -357,10 +357,13 @@ class PlantNode(GraphNode):
                 self.bad_message(FLOOR_TRAJECTORY.name, err)
                 return
             if len(chunk) == 0:  # end-of-record marker, stamped with the last sample's time
-                loop.floor.mark_end(stamp_ns)
+                accepted = loop.floor.mark_end(stamp_ns)
             else:
-                loop.floor.add(chunk.stamp_ns, chunk.displacement_m, chunk.velocity_m_per_s,
-                               chunk.accel_m_per_s2, loop.k_next)
+                accepted = loop.floor.add(chunk.stamp_ns, chunk.displacement_m,
+                                          chunk.velocity_m_per_s, chunk.accel_m_per_s2,
+                                          loop.k_next)
+            if not accepted:  # out of sequence (FloorBuffer): counted, never used
+                self.bad_message(FLOOR_TRAJECTORY.name, MessageError(loop.floor.last_rejection))
             loop.step_if_ready()
 
     def _on_current(self, data: bytes) -> None:

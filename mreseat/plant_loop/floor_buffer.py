@@ -18,11 +18,19 @@ class FloorBuffer:
     """Floor samples streamed ahead of the plant (``floor/trajectory`` chunks), by step index.
 
     A sample's step index is its stamp times the plant rate, rounded to the nearest integer
-    (half to even). The buffer keeps the first sample of each index that is not behind the
-    plant and not more than ``capacity_s`` of steps ahead of it: a duplicate or a sample for
-    a step already taken is ignored, one beyond the span is dropped and counted in
-    :attr:`overflow_samples`. Samples are held as plain tuples; the plant builds its
-    ``FloorSample`` when it takes the step.
+    (half to even). **The stream must be contiguous**: a chunk is accepted only if its
+    indices rise by one from sample to sample and its first index is one past the last
+    accepted sample (the first chunk must hold the plant's next step, 0 at the start).
+    Any other chunk (a re-sent or
+    out-of-order one, a gap, a chunk of "future" samples injected by another publisher, a
+    stream at another rate than the plant's) is rejected whole and counted in
+    :attr:`rejected_chunks` / :attr:`rejected_samples`, with the reason
+    (:attr:`last_rejection`); it never replaces samples of the real stream. Of an accepted
+    chunk, a sample for a step already taken is ignored and one more than ``capacity_s`` of
+    steps ahead is dropped and counted in :attr:`overflow_samples` (the stream still goes
+    on from the chunk's end). The end-of-record marker is accepted only when stamped with
+    the last accepted sample's time (:meth:`mark_end`). Samples are held as plain tuples;
+    the plant builds its ``FloorSample`` when it takes the step.
 
     Parameters
     ----------
@@ -42,6 +50,13 @@ class FloorBuffer:
         self.end_index: int | None = None
         """One past the record's last step index, once the end-of-record marker came."""
         self.overflow_samples = 0
+        self.rejected_chunks = 0
+        """Chunks (and end markers) refused as out of sequence."""
+        self.rejected_samples = 0
+        self.last_rejection = ""
+        """Why the newest refused chunk was refused (``""`` before any)."""
+        self.next_expected: int | None = None
+        """One past the last accepted sample's index (None before the first chunk)."""
         self.underruns = 0
         """Steps that found no sample and repeated the last one (:meth:`pop_or_hold`)."""
         self.last_arrival_s = clock()
@@ -59,11 +74,34 @@ class FloorBuffer:
 
     def add(self, stamp_ns: NDArray[np.int64], displacement_m: NDArray[np.float64],
             velocity_m_per_s: NDArray[np.float64], accel_m_per_s2: NDArray[np.float64],
-            next_index: int) -> None:
-        """Buffer one chunk of samples, the plant's next step being ``next_index``."""
+            next_index: int) -> bool:
+        """Buffer one chunk of samples, the plant's next step being ``next_index``; False
+        (and counted, :attr:`last_rejection` says why) if the chunk is out of sequence."""
         samples = self.samples
         limit = next_index + self.capacity_steps
-        indices = np.rint(stamp_ns * self.rate_hz * 1e-9).astype(np.int64).tolist()
+        index_array = np.rint(stamp_ns * self.rate_hz * 1e-9).astype(np.int64)
+        if index_array.size == 0:
+            return True
+        diffs = np.diff(index_array)
+        indices = index_array.tolist()
+        problem = ""
+        if diffs.size and not bool(np.all(diffs == 1)):
+            steps = sorted(set(diffs.tolist()) - {1})[:3]
+            problem = (f"its step indices {indices[0]}..{indices[-1]} do not rise by one "
+                       f"(steps {steps}; a stream at another rate than the plant's "
+                       f"{self.rate_hz:g} Hz?)")
+        elif self.next_expected is not None and indices[0] != self.next_expected:
+            problem = (f"it starts at step {indices[0]}, the stream is at step "
+                       f"{self.next_expected} (a re-sent, lost or foreign chunk)")
+        elif self.next_expected is None and not indices[0] <= next_index <= indices[-1]:
+            problem = (f"the stream's first chunk must hold the plant's next step "
+                       f"{next_index}; it holds steps {indices[0]}..{indices[-1]}")
+        if problem:
+            self.rejected_chunks += 1
+            self.rejected_samples += len(indices)
+            self.last_rejection = f"floor chunk of {len(indices)} samples rejected: {problem}"
+            return False
+        self.next_expected = indices[-1] + 1
         for k, x, v, a in zip(indices, displacement_m.tolist(), velocity_m_per_s.tolist(),
                               accel_m_per_s2.tolist(), strict=True):
             if k < next_index or k in samples:
@@ -72,10 +110,23 @@ class FloorBuffer:
                 self.overflow_samples += 1
                 continue
             samples[k] = (x, v, a)
+        return True
 
-    def mark_end(self, last_stamp_ns: int) -> None:
-        """The end-of-record marker came, stamped with the record's last sample time [ns]."""
-        self.end_index = self.index(last_stamp_ns) + 1
+    def mark_end(self, last_stamp_ns: int) -> bool:
+        """The end-of-record marker came, stamped with the record's last sample time [ns]:
+        accepted only if that is the last accepted sample's time (an empty trajectory with
+        any other stamp, or before any sample, is rejected and counted: it cannot end the
+        run early); False if rejected."""
+        index = self.index(last_stamp_ns)
+        if self.next_expected is None or index != self.next_expected - 1:
+            self.rejected_chunks += 1
+            at = "no sample" if self.next_expected is None else (
+                f"the last sample is step {self.next_expected - 1}")
+            self.last_rejection = (f"end-of-record marker stamped at step {index} rejected: "
+                                   f"{at}")
+            return False
+        self.end_index = index + 1
+        return True
 
     def ended(self, k: int) -> bool:
         """True if step ``k`` lies past the end of the record."""

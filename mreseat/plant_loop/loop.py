@@ -492,6 +492,8 @@ class PlantLoop:
             "deadline_misses_per_10000": 1e4 * misses / self.steps if self.steps else 0.0,
             "floor_underruns": self.floor.underruns,
             "overflow_samples": self.floor.overflow_samples,
+            "rejected_floor_chunks": self.floor.rejected_chunks,
+            "rejected_floor_samples": self.floor.rejected_samples,
             "bad_messages": bad_messages,
             "level": level,
             "status": message,
