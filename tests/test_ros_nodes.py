@@ -89,6 +89,26 @@ def test_controller_and_coil_driver_survive_bad_messages(context: Any) -> None:
             node.destroy_node()
 
 
+@pytest.mark.parametrize(("node", "arg", "message"), [
+    ("coil_driver", "command_timeout_s:=0", r"'command_timeout_s' .* is 0.0; expected 0.0005 "),
+    ("coil_driver", "max_current_a:='2'", r"'max_current_a' .* is '2' \(str\); expected a "
+                                          "number"),
+    ("coil_driver", "rate_hz:=0", r"'rate_hz' .* is 0.0; expected 1 <= value <= 100000"),
+    ("plant", "initial_current_a:=3", r"'initial_current_a' .* is 3.0; expected 0 <= value"),
+    ("plant", "rate_hz:=true", r"'rate_hz' .* is True \(bool\); expected a number"),
+], ids=["int-below-range", "string-for-double", "rate-0", "int-above-range", "bool"])
+def test_every_value_type_is_range_checked(context: Any, node: str, arg: str,
+                                           message: str) -> None:
+    """Issue 12: an integer (or a string, a bool) for a double parameter skipped rclpy's
+    range check, so ``command_timeout_s:=0`` and ``initial_current_a:=3`` were accepted."""
+    from mreseat.nodes.coil_driver_node import CoilDriverNode
+    from mreseat.nodes.plant_node import PlantNode
+
+    cls = {"coil_driver": CoilDriverNode, "plant": PlantNode}[node]
+    with pytest.raises(ParameterError, match=message):
+        cls(context=context, use_global_arguments=False, cli_args=["--ros-args", "-p", arg])
+
+
 def test_invalid_parameters_raise_with_the_value(context: Any) -> None:
     from mreseat.nodes.coil_driver_node import CoilDriverNode
     from mreseat.nodes.plant_node import PlantNodeParameters

@@ -141,9 +141,33 @@ def declare_parameters(node: Node, cls: type[D], prefix: str = "") -> D:
         except Exception as err:  # rclpy raises InvalidParameterValueException etc.
             msg = f"parameter {name!r} of node {node.get_name()!r} is invalid: {err}"
             raise ParameterError(msg) from err
-        if hint is float and isinstance(value, int):
-            value = float(value)
+        value = _checked(f"parameter {name!r} of node {node.get_name()!r}", hint, value,
+                         field.metadata.get("low"), field.metadata.get("high"))
         if isinstance(value, list):
             value = tuple(value)
         values[field.name] = value
     return cls(**values)
+
+
+def _checked(what: str, hint: object, value: Any, low: float | None,
+             high: float | None) -> Any:
+    """``value`` of the type ``hint`` asks for, inside ``low..high``, else ParameterError.
+
+    rclpy checks a declared range only for a value of the declared type, and a double
+    parameter is dynamically typed (a launch file may write 1000 for 1000.0): an integer,
+    a string or a bool would pass unchecked (issue 12: ``command_timeout_s:=0`` and
+    ``max_current_a:='2'`` were accepted). Every value is checked here, whatever its type.
+    """
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            msg = f"{what} is {value!r} ({type(value).__name__}); expected a number"
+            raise ParameterError(msg)
+        value = float(value)
+    elif hint is int and (isinstance(value, bool) or not isinstance(value, int)):
+        msg = f"{what} is {value!r} ({type(value).__name__}); expected an integer"
+        raise ParameterError(msg)
+    if hint in (float, int) and low is not None and high is not None and not (
+            low <= value <= high):  # NaN fails too
+        msg = f"{what} is {value!r}; expected {low:g} <= value <= {high:g}"
+        raise ParameterError(msg)
+    return value
