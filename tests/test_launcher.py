@@ -162,3 +162,21 @@ def test_the_stop_order_is_actuation_first_recorder_last() -> None:
     assert STOP_STAGES[0] == ("controller", "coil_driver")  # the controller, then the driver
     helper = ExecutableAction(cmd=("true",), name="helper", on_exit_shutdown=False)
     assert _stage_of(helper) == 1
+
+
+def test_a_launch_file_that_includes_itself_is_a_clear_error(tmp_path: Path) -> None:
+    """Issue 12: it recursed until Python's stack ran out (a RecursionError traceback)."""
+    a = _write(tmp_path, {"launch": [{"include": {"file": "b.launch.yaml"}}]}, "a.launch.yaml")
+    _write(tmp_path, {"launch": [{"include": {"file": "a.launch.yaml"}}]}, "b.launch.yaml")
+    with pytest.raises(ConfigError, match=r"a.launch.yaml includes itself: .*a.launch.yaml -> "
+                                          r".*b.launch.yaml -> .*a.launch.yaml"):
+        parse_launch_file(a)
+    self_ = _write(tmp_path, {"launch": [{"include": {"file": "self.launch.yaml"}}]},
+                   "self.launch.yaml")
+    with pytest.raises(ConfigError, match=r"self\.launch\.yaml includes itself"):
+        parse_launch_file(self_)
+    # the same file included twice side by side is not a cycle
+    _write(tmp_path, {"launch": [{"arg": {"name": "x", "default": "1"}}]}, "leaf.launch.yaml")
+    twice = _write(tmp_path, {"launch": [{"include": {"file": "leaf.launch.yaml"}},
+                                         {"include": {"file": "leaf.launch.yaml"}}]})
+    assert parse_launch_file(twice).actions == ()

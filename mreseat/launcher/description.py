@@ -121,11 +121,14 @@ class LaunchDescription:
 
 
 class _Context:
-    def __init__(self, path: Path, overrides: Mapping[str, str]) -> None:
+    def __init__(self, path: Path, overrides: Mapping[str, str],
+                 includes: tuple[Path, ...] = ()) -> None:
         self.path = path
         self.variables: dict[str, str] = {}
         self.overrides = dict(overrides)
         self.namespace = ""
+        self.includes = (*includes, path.resolve())
+        """The chain of launch files that included this one, this one last."""
 
     def substitute(self, text: str) -> str:
         def replace(match: re.Match[str]) -> str:
@@ -261,8 +264,12 @@ def _include(body: dict[str, Any], ctx: _Context,
         ctx.text(a.get("name"), "include arg name"): ctx.text(a.get("value"), "include arg value")
         for a in (body.get("arg", []) or [])
     }
+    if path.resolve() in ctx.includes:  # it would recurse until Python's stack ran out
+        chain = " -> ".join(str(p) for p in (*ctx.includes, path.resolve()))
+        msg = f"launch file {path} includes itself: {chain}"
+        raise ConfigError(msg)
     document = _load(path)
-    child = _Context(path.resolve(), overrides)
+    child = _Context(path.resolve(), overrides, ctx.includes)
     child.namespace = ctx.namespace
     _entities(document["launch"], child, out)
 
