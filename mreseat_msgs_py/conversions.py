@@ -36,6 +36,7 @@ __all__ = [
     "clock_from_msg",
     "clock_to_msg",
     "current_from_msg",
+    "current_limit_from_msg",
     "current_to_msg",
     "diagnostics_from_msg",
     "diagnostics_to_msg",
@@ -105,6 +106,17 @@ def current_from_msg(msg: Float64) -> float:
     is and the receiver clamps and counts it.
     """
     return _finite("coil current data", msg.data, "A")
+
+
+def current_limit_from_msg(msg: Float64) -> float:
+    """A coil driver's declared current limit [A] (``coil/current_limit``) from a
+    ``std_msgs/Float64``; raises MessageError unless finite and > 0 (a driver that accepts no
+    current has nothing to declare; the message is built with :func:`current_to_msg`)."""
+    limit_a = _finite("coil current limit data", msg.data, "A")
+    if limit_a <= 0.0:
+        msg_text = f"coil current limit data={limit_a!r} is invalid; expected a limit > 0 A"
+        raise MessageError(msg_text)
+    return limit_a
 
 
 def clock_to_msg(stamp_ns: int) -> Clock:

@@ -25,7 +25,10 @@ Only standard message types from ``common_interfaces`` (Jazzy) are used:
   for measured state;
 - the accelerometers a rig has (floor, seat, head) are ``geometry_msgs/AccelStamped``, the coil
   current command and the measured coil current plain ``std_msgs/Float64`` (what a
-  microcontroller coil driver, e.g. micro-ROS, would subscribe to and publish).
+  microcontroller coil driver, e.g. micro-ROS, would subscribe to and publish);
+- the coil driver declares its current limit [A] once, as a latched (transient-local, depth
+  1) ``std_msgs/Float64`` on ``coil/current_limit``: a reader that joins later (the
+  recorder, a restarted plant or controller) still receives it.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ __all__ = [
     "CLOCK",
     "COIL_CURRENT",
     "COIL_CURRENT_CMD",
+    "COIL_CURRENT_LIMIT",
     "DIAGNOSTICS",
     "FLOOR_ACCEL",
     "FLOOR_JOINT",
@@ -81,6 +85,9 @@ _LOOP_QOS = QosSpec("reliable", "volatile", 100)
 _STREAM_QOS = QosSpec("reliable", "transient_local", 100)
 _CLOCK_QOS = QosSpec("reliable", "volatile", 100)
 _DIAG_QOS = QosSpec("reliable", "volatile", 10)
+# Latched: published once, kept by the writer for every reader that joins later (a recorder
+# started late, a restarted plant or controller gets it on matching).
+_LATCHED_QOS = QosSpec("reliable", "transient_local", 1)
 
 
 @dataclass(frozen=True, slots=True)
@@ -215,6 +222,20 @@ COIL_CURRENT = TopicSpec(
     subscribers=("plant",),
     fields="data = measured coil current (the current the MRE sees)",
 )
+COIL_CURRENT_LIMIT = TopicSpec(
+    name="coil/current_limit",
+    msg_type="std_msgs/msg/Float64",
+    qos=_LATCHED_QOS,
+    units="A (finite, > 0; the model coil's is 2 A)",
+    frame_id="",
+    rate="once, latched, when the driver starts (a real driver MUST publish it)",
+    publisher="coil_driver",
+    subscribers=("plant", "controller"),
+    fields=(
+        "data = the largest current the driver accepts and drives: the controller commands "
+        "at most min(its max_current_a, data), the plant counts measured currents above it"
+    ),
+)
 CLOCK = TopicSpec(
     name="/clock",
     msg_type="rosgraph_msgs/msg/Clock",
@@ -252,6 +273,7 @@ TOPICS: dict[str, TopicSpec] = {
         SUSPENSION_STATE,
         COIL_CURRENT_CMD,
         COIL_CURRENT,
+        COIL_CURRENT_LIMIT,
         CLOCK,
         DIAGNOSTICS,
     )

@@ -19,6 +19,11 @@ current [A], like a microcontroller driver would: a first-order lag of time cons
 A setpoint is valid when finite and within 0..``--max-current-a``; any other is counted and
 ignored (the last valid setpoint is held; in lock-step the reply is the held current).
 
+**The declared limit**: with ``--limit-topic TOPIC`` the driver declares ``--max-current-a``
+once at start on TOPIC, a ``std_msgs/Float64`` [A] with reliable, transient-local QoS of
+depth 1 (latched: a reader that joins later still receives it), as the contract asks;
+without it the driver declares nothing (a driver written before that contract).
+
 **0 A on every stop**: SIGINT, SIGTERM and SIGHUP stop the driver; it ignores setpoints from
 then on and ramps to 0 A (real time: on its timer, at most 0.5 s; lock-step: the ramp's
 currents published at once), then exits. ``--log PATH`` writes one CSV line per applied
@@ -47,7 +52,7 @@ import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64
 
@@ -61,7 +66,8 @@ class StandInDriver(Node):
     def __init__(self, command_topic: str, current_topic: str, tau_s: float, dt_s: float,
                  drop_every: int = 0, *, time_mode: str = "lockstep",
                  command_timeout_s: float = 0.02, slew_a_per_s: float = 200.0,
-                 max_current_a: float = 2.0, log: IO[str] | None = None) -> None:
+                 max_current_a: float = 2.0, limit_topic: str = "",
+                 log: IO[str] | None = None) -> None:
         super().__init__("standin_coil_driver")
         self.drop_every = drop_every
         self.realtime = time_mode == "realtime"
@@ -81,6 +87,11 @@ class StandInDriver(Node):
         self.log = log
         self.pub = self.create_publisher(Float64, current_topic, qos)
         self.sub = self.create_subscription(Float64, command_topic, self.on_setpoint, qos)
+        if limit_topic:  # declared once, latched
+            latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            self.limit_pub = self.create_publisher(Float64, limit_topic, latched)
+            self.limit_pub.publish(Float64(data=max_current_a))
         if self.realtime:
             self.create_timer(dt_s, self.on_tick)
         self.write("start")
@@ -164,6 +175,8 @@ def main() -> int:
     parser.add_argument("--command-timeout-s", type=float, default=0.02)
     parser.add_argument("--slew-a-per-s", type=float, default=200.0)
     parser.add_argument("--max-current-a", type=float, default=2.0)
+    parser.add_argument("--limit-topic", default="",
+                        help="declare --max-current-a here, latched ('' = declare nothing)")
     parser.add_argument("--log", default="", help="CSV log of every applied current")
     args = parser.parse_args()
     stop = [False]
@@ -179,7 +192,7 @@ def main() -> int:
                          args.drop_every, time_mode=args.time_mode,
                          command_timeout_s=args.command_timeout_s,
                          slew_a_per_s=args.slew_a_per_s, max_current_a=args.max_current_a,
-                         log=log)
+                         limit_topic=args.limit_topic, log=log)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:

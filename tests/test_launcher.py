@@ -45,7 +45,8 @@ def test_shipped_graphs_parse_and_wire_the_contract() -> None:
     hil = parse_launch_file(LAUNCH / "hil.launch.yaml", {"driver_command_topic": "/d/sp"})
     assert "coil_driver" not in [a.name for a in hil.actions]
     controller = next(a for a in hil.actions if a.name == "controller")
-    assert [(r.from_name, r.to_name) for r in controller.remaps] == [("coil/current_cmd", "/d/sp")]
+    assert [(r.from_name, r.to_name) for r in controller.remaps] == [
+        ("coil/current_cmd", "/d/sp"), ("coil/current_limit", "/coil_driver/current_limit")]
     replay = parse_launch_file(LAUNCH / "replay.launch.yaml", {"bag_path": "bags/x"})
     excitation = next(a for a in replay.actions if a.name == "excitation")
     assert excitation.parameters[-1]["source"] == "bag"
@@ -127,6 +128,7 @@ def test_package_share_is_the_source_tree_without_ament() -> None:
 def test_hil_takes_the_real_time_arguments_and_remaps_the_command_monitor() -> None:
     hil = parse_launch_file(LAUNCH / "hil.launch.yaml", {
         "driver_command_topic": "/d/sp", "driver_current_topic": "/d/i",
+        "driver_current_limit_topic": "/d/lim",
         "prewarm_levels": "true", "realtime_pacing": "busy", "scheduling": "realtime",
         "rate_hz": "500.0", "time_mode": "realtime"})
     plant = next(a for a in hil.actions if a.name == "plant")
@@ -140,10 +142,16 @@ def test_hil_takes_the_real_time_arguments_and_remaps_the_command_monitor() -> N
     assert LAUNCH.parent / "config" / "scheduling_realtime.yaml" in plant.parameters
     # the plant's command monitor (real time) reads the driver's setpoint topic
     assert {(r.from_name, r.to_name) for r in plant.remaps} == {
-        ("coil/current", "/d/i"), ("coil/current_cmd", "/d/sp")}
+        ("coil/current", "/d/i"), ("coil/current_cmd", "/d/sp"),
+        ("coil/current_limit", "/d/lim")}
     recorder = next(a for a in hil.actions if a.name == "recorder")
     assert {(r.from_name, r.to_name) for r in recorder.remaps} == {
-        ("coil/current", "/d/i"), ("coil/current_cmd", "/d/sp")}
+        ("coil/current", "/d/i"), ("coil/current_cmd", "/d/sp"),
+        ("coil/current_limit", "/d/lim")}
+    # the controller clamps to the driver's declared limit: it follows the remap too
+    controller = next(a for a in hil.actions if a.name == "controller")
+    assert ("coil/current_limit", "/d/lim") in {(r.from_name, r.to_name)
+                                                for r in controller.remaps}
     # with the simulated driver the plant's remaps are the identity
     demo = parse_launch_file(LAUNCH / "scenario.launch.yaml")
     plant = next(a for a in demo.actions if a.name == "plant")

@@ -1,7 +1,10 @@
 """Simulated coil driver node: ``coil/current_cmd`` in, ``coil/current`` (measured) out.
 
-The node a real coil driver replaces (same two ``std_msgs/Float64`` topics, nothing else
-changes; see ``docs/node_graph.md``). It wraps the coil model of the simulation core
+The node a real coil driver replaces (same ``std_msgs/Float64`` topics, nothing else
+changes; see ``docs/node_graph.md``). At start it declares its current limit,
+``max_current_a``, once on ``coil/current_limit`` (latched: transient local, depth 1), so the
+controller commands within it and the plant and the recorder know it, also when they join
+later. It wraps the coil model of the simulation core
 (:mod:`mreseat_plant.simulation.coil`: first-order lag, slew limit, 0..2 A limit), so the
 closed loop of the graph is the closed loop of the offline simulation. ``coil/current``
 carries the *step-mean* current of each interval, the current the plant holds for the step
@@ -88,8 +91,9 @@ from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
 from mreseat_core.errors import MessageError, ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
+from mreseat_msgs_py.conversions import current_to_msg
 from mreseat_msgs_py.qos import qos_profile
-from mreseat_msgs_py.topics import COIL_CURRENT, COIL_CURRENT_CMD
+from mreseat_msgs_py.topics import COIL_CURRENT, COIL_CURRENT_CMD, COIL_CURRENT_LIMIT
 from mreseat_msgs_py.wire import (
     WIRE_FALLBACK_REASON,
     WIRE_PATH,
@@ -130,8 +134,9 @@ class CoilDriverNodeParameters:
         200.0, "Largest |dI/dt| of the lag model [A/s] (.inf = no limit); also the rate of "
         "its fail-safe ramp to 0 A (the ideal model goes to 0 A at once)"
     )
-    max_current_a: float = param(2.0, "Upper current limit [A] (coil safe range); commands "
-                                 "outside 0..max_current_a are rejected and counted",
+    max_current_a: float = param(2.0, "Upper current limit [A] (coil safe range), declared "
+                                 "on coil/current_limit at start; commands outside "
+                                 "0..max_current_a are rejected and counted",
                                  low=0.0, high=2.0)
     rate_hz: float = param(1000.0, "Driver update rate [Hz]", low=1.0, high=100000.0)
     time_mode: TimeMode = param("lockstep", "lockstep (one reply per command) or realtime (timer)")
@@ -212,6 +217,11 @@ class CoilDriverNode(GraphNode):
         )
         self.command_topic = self._sub.topic_name
         """The resolved (remapped) command topic, the name the watchdog reports."""
+        # The limit this driver accepts and drives, declared once, latched (transient local):
+        # the controller commands within it, the plant and the recorder know it.
+        self._limit_pub = self.create_publisher(Float64, COIL_CURRENT_LIMIT.name,
+                                                qos_profile(COIL_CURRENT_LIMIT))
+        self._limit_pub.publish(current_to_msg(self.params.max_current_a))
         self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         self._tick_timer = None
         self._deadline_timer = None
@@ -225,7 +235,8 @@ class CoilDriverNode(GraphNode):
         # also warms rclpy's logger up: its first call took 25-140 ms here (later ones 1-4 ms)
         self.get_logger().info(
             f"{self.params.time_mode}, {self.params.model} coil, commands on "
-            f"{self.command_topic!r} within 0..{self.params.max_current_a:g} A; fail-safe ramp "
+            f"{self.command_topic!r} within 0..{self.params.max_current_a:g} A (declared on "
+            f"{self._limit_pub.topic_name!r}); fail-safe ramp "
             f"to 0 A at {self.ramp.slew_rate_a_per_s:g} A/s"
             + (f"; watchdog command_timeout_s={self.params.command_timeout_s:g}"
                if self._realtime else "; no watchdog (lock-step)"))
@@ -439,6 +450,7 @@ class CoilDriverNode(GraphNode):
             held_commands=self.held_commands,
             command_a=wd.command_a,
             current_a=self.published_a,
+            current_limit_a=self.params.max_current_a,
             rejected_commands=wd.rejected_commands,
             out_of_range_commands=wd.out_of_range_commands,
             non_finite_commands=wd.non_finite_commands,

@@ -11,8 +11,16 @@ deliveries are handled after this callback, the finish waits for the loop's idle
 (:meth:`~mreseat.runtime.graph_node.GraphNode.defer`) or for the next state, whichever
 comes first. The command is limited to
 ``0 .. max_current_a`` (the coil's safe range; a controller returning more, or a non-finite
-value, is clamped / replaced by 0 A and counted). A malformed state message is counted, logged
-and skipped: the node never crashes on input.
+value, is clamped / replaced by 0 A and counted in ``clamped_commands``) and, once the coil
+driver has declared its limit on the latched ``coil/current_limit`` (remapped like the
+command topic), to ``0 .. min(max_current_a, declared limit)``: a 1.8 A amplifier is never
+commanded 2 A. The limit in use and the declared one are in ``/diagnostics``
+(``current_limit_a``, ``driver_current_limit_a``: NaN while none is declared). A
+declaration that is not finite and > 0 A is a counted bad message, ignored. The limit
+applies from its arrival on: a driver's latched declaration is delivered when the
+subscription matches, before the plant's first state (the plant starts stepping
+``startup_settle_s``, 1 s, after the graph is connected). A malformed state message is
+counted, logged and skipped: the node never crashes on input.
 
 **Fail-safe: 0 A** (the passive, de-energised seat; issue 11):
 
@@ -71,8 +79,9 @@ from mreseat.runtime.spin import run_node
 from mreseat_core.errors import MessageError, ParameterError
 from mreseat_core.interfaces import Controller, SplitStepController
 from mreseat_core.modes import TimeMode, require_time_mode
+from mreseat_msgs_py.conversions import current_limit_from_msg
 from mreseat_msgs_py.qos import qos_profile
-from mreseat_msgs_py.topics import COIL_CURRENT_CMD, SUSPENSION_STATE
+from mreseat_msgs_py.topics import COIL_CURRENT_CMD, COIL_CURRENT_LIMIT, SUSPENSION_STATE
 from mreseat_msgs_py.wire import (
     WIRE_FALLBACK_REASON,
     WIRE_PATH,
@@ -116,7 +125,9 @@ class ControllerNodeParameters:
         1000.0, "Control rate [Hz]; dt_s = 1/rate_hz is passed to step()", low=1.0, high=100000.0
     )
     max_current_a: float = param(
-        2.0, "Upper limit of the commanded coil current [A] (coil safe range)", low=0.0, high=2.0
+        2.0, "Upper limit of the commanded coil current [A] (coil safe range); once the coil "
+        "driver declares its limit on coil/current_limit, min(max_current_a, that limit)",
+        low=0.0, high=2.0,
     )
     diagnostics_period_s: float = param(
         1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
@@ -194,6 +205,9 @@ class ControllerNode(GraphNode):
         self._rate_hz = self.params.rate_hz
         self._dt_s = self.params.dt_s
         self._max_current_a = self.params.max_current_a
+        """The limit in use [A]: min(max_current_a, the driver's declared limit)."""
+        self.driver_limit_a: float | None = None
+        """The coil driver's declared limit [A] (None: none declared yet)."""
         split = isinstance(self.controller, SplitStepController)
         self._step = self.controller.command if split else self.controller.step  # type: ignore[attr-defined]
         self._finish_step = self.controller.finish_step if split else None  # type: ignore[attr-defined]
@@ -214,6 +228,8 @@ class ControllerNode(GraphNode):
             JointTrajectory, SUSPENSION_STATE.name, self._on_state,
             qos_profile(SUSPENSION_STATE), raw=True,  # parsed by mreseat_msgs_py.wire
         )
+        self._limit_sub = self.create_subscription(
+            Float64, COIL_CURRENT_LIMIT.name, self._on_limit, qos_profile(COIL_CURRENT_LIMIT))
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         # The fail-safe's 0 A commands after the first, one control period apart; started by
         # enter_fail_safe (created here: no entity is added while the executor spins).
@@ -250,6 +266,20 @@ class ControllerNode(GraphNode):
         if self._finish_step is not None:
             # in a busy-loop process: once the loop has closed (or the next command() does it)
             self.defer(self._finish_step)
+
+    def _on_limit(self, msg: Float64) -> None:
+        """The coil driver declared its current limit: command within min(own, declared)."""
+        try:
+            limit_a = current_limit_from_msg(msg)
+        except MessageError as err:
+            self.bad_message(self._limit_sub.topic_name, err)
+            return
+        self.driver_limit_a = limit_a
+        self._max_current_a = min(self.params.max_current_a, limit_a)
+        self.get_logger().info(
+            f"coil driver declares {limit_a:g} A on {self._limit_sub.topic_name!r}: commands "
+            f"limited to 0..{self._max_current_a:g} A (max_current_a="
+            f"{self.params.max_current_a:g}; limited commands counted in clamped_commands)")
 
     # -- stale input (real time) -----------------------------------------------------------
     def _check_input(self) -> None:
@@ -337,6 +367,9 @@ class ControllerNode(GraphNode):
             controller=self.params.controller,
             commands=self.commands,
             clamped_commands=self.clamped_commands,
+            current_limit_a=self._max_current_a,
+            driver_current_limit_a=(math.nan if self.driver_limit_a is None
+                                    else self.driver_limit_a),
             fail_safe_commands=self.fail_safe_commands,
         )
         stale = self._stale

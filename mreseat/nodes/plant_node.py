@@ -44,6 +44,14 @@ Time modes (``time_mode``; the rules are :mod:`mreseat.plant_loop.loop`'s):
     (:func:`~mreseat.runtime.spin.spin_nodes`): no thread hand-off and no wake-up on the
     loop's path, for one CPU kept busy.
 
+**The driver's current limit** (:class:`~mreseat.plant_loop.current_limit.DeclaredLimit`):
+the latched ``coil/current_limit`` (remapped like the driver's other topics) is recorded and
+reported in ``/diagnostics`` and in the summary (``driver_current_limit_a``, ``null`` when
+none was declared); measured currents above it are counted (``over_limit_currents``: ERROR,
+the first one reported at once); no declaration by the start of the run is WARN (``no
+current limit declared on <topic>; assuming 2 A``). The plant still applies at most the
+model coil's 2 A.
+
 The run ends after ``duration_s`` (or the end of the floor record) and the reply to the last
 state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the launch).
 """
@@ -66,6 +74,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
+from mreseat.plant_loop.current_limit import DeclaredLimit, merge_status
 from mreseat.plant_loop.loop import PlantLoop
 from mreseat.plant_loop.silence import FAULT_TIMEOUT_S, SILENCE_PERIODS
 from mreseat.runtime.graph_node import GraphNode
@@ -78,6 +87,7 @@ from mreseat_msgs_py.conversions import (
     SuspensionState,
     accel_to_msg,
     clock_to_msg,
+    current_limit_from_msg,
     fill_accel_msg,
     fill_clock_msg,
 )
@@ -86,6 +96,7 @@ from mreseat_msgs_py.topics import (
     CLOCK,
     COIL_CURRENT,
     COIL_CURRENT_CMD,
+    COIL_CURRENT_LIMIT,
     FLOOR_ACCEL,
     FLOOR_TRAJECTORY,
     HEAD_ACCEL,
@@ -324,6 +335,11 @@ class PlantNode(GraphNode):
             topics["command"] = command_sub.topic_name
         self.loop = PlantLoop(self.stepper, p, publish=self._publish_step,
                               on_finish=self._on_finish, report=self._report, topics=topics)
+        # the driver's declared current limit (latched); measured currents are held to it
+        self._limit_sub = self.create_subscription(
+            Float64, COIL_CURRENT_LIMIT.name, self._on_limit, qos_profile(COIL_CURRENT_LIMIT))
+        self.limit = DeclaredLimit(self.stepper.plant.max_current_a,
+                                   self._limit_sub.topic_name, topics["current"])
         self._pacer = self.loop.pacer
         self._wall = RosClock(clock_type=ClockType.STEADY_TIME)
         self._watchdog = self.create_timer(0.005, self._on_watchdog, clock=self._wall)  # [s]
@@ -362,7 +378,24 @@ class PlantNode(GraphNode):
             except MessageError as err:
                 self.bad_message(COIL_CURRENT.name, err)
                 return
+            if self.limit.measured(value):  # the first measured current above the limit
+                self._report("error", self.limit.describe_over_limit())
             self.loop.current(value)
+
+    def _on_limit(self, msg: Float64) -> None:
+        """The driver declared its current limit (once, latched; again after a restart)."""
+        with self._lock:
+            try:
+                limit_a = current_limit_from_msg(msg)
+            except MessageError as err:
+                self.bad_message(self._limit_sub.topic_name, err)
+                return
+            step, started = self.loop.k_next, self.loop.started
+            self.limit.declare(limit_a, step)
+        self.get_logger().info(
+            f"coil driver declares a current limit of {limit_a:g} A on "
+            f"{self._limit_sub.topic_name!r}"
+            + (f" at step {step}, after the start" if started else ""))
 
     def _on_command(self, data: bytes) -> None:
         """A command was delivered (real time: timed against the oldest unanswered state)."""
@@ -405,6 +438,7 @@ class PlantNode(GraphNode):
 
     def _start(self) -> None:
         p = self.params
+        self.limit.run_started()
         self.loop.start()
         self.get_logger().info(f"graph connected; stepping ({p.time_mode})")
         if not self.loop.realtime:
@@ -494,12 +528,17 @@ class PlantNode(GraphNode):
         return self.loop.error
 
     def summary(self, last: int | None = None) -> dict[str, float | int | str]:
-        """Counters of the run (also the ``/diagnostics`` values, over the ``last`` samples)."""
-        return self.loop.summary(bad_messages=self.bad_messages, last=last)
+        """Counters of the run (also the ``/diagnostics`` values, over the ``last`` samples)
+        and the driver's current limit
+        (:class:`~mreseat.plant_loop.current_limit.DeclaredLimit`)."""
+        level, status = self.diagnostic_status()
+        return {**self.loop.summary(bad_messages=self.bad_messages, last=last),
+                **self.limit.summary(), "level": level, "status": status}
 
     def diagnostic_status(self) -> tuple[str, str]:
-        """OK / WARN / ERROR of the run (:func:`mreseat.plant_loop.health.plant_status`)."""
-        return self.loop.status(self.bad_messages)
+        """OK / WARN / ERROR of the run (:func:`mreseat.plant_loop.health.plant_status`) and
+        of the driver's current limit (:meth:`DeclaredLimit.status`): the worse wins."""
+        return merge_status(self.loop.status(self.bad_messages), self.limit.status())
 
     def diagnostic_values(self) -> dict[str, float | int | str]:
         return {**super().diagnostic_values(), **self.summary(last=2000)}

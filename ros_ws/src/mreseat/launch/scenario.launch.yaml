@@ -7,7 +7,9 @@
 # use_sim_coil:=false drops the simulated coil driver (the mock_components pattern): the
 # controller's command and the plant's measured current are remapped to
 # coil_command_topic / coil_current_topic, where a real driver listens and publishes
-# (std_msgs/Float64, amperes). Nothing else changes.
+# (std_msgs/Float64, amperes), and the driver's declared current limit (latched
+# std_msgs/Float64, amperes; read by the controller, the plant and the recorder) to
+# coil_current_limit_topic. Nothing else changes.
 launch:
 - arg: {name: source, default: synthetic, description: "synthetic | bag"}
 - arg: {name: profile, default: bell412-noise, description: "bell412 | noise | bell412-noise | bump | sweep"}
@@ -29,6 +31,7 @@ launch:
 - arg: {name: coil_model, default: ideal, description: "simulated coil: ideal | lag"}
 - arg: {name: coil_command_topic, default: coil/current_cmd}
 - arg: {name: coil_current_topic, default: coil/current}
+- arg: {name: coil_current_limit_topic, default: coil/current_limit, description: "the driver's declared limit (latched)"}
 - arg: {name: publish_sensor_topics, default: "false"}
 - arg: {name: command_timeout_s, default: "2.0"}
 - arg: {name: prewarm_levels, default: "false", description: "true for real time (see plant.yaml)"}
@@ -78,6 +81,7 @@ launch:
     remap:
     - {from: coil/current, to: $(var coil_current_topic)}
     - {from: coil/current_cmd, to: $(var coil_command_topic)}  # real time: its command monitor
+    - {from: coil/current_limit, to: $(var coil_current_limit_topic)}
 
 - node:
     pkg: mreseat
@@ -93,6 +97,7 @@ launch:
     - {name: time_mode, value: $(var time_mode)}
     remap:
     - {from: coil/current_cmd, to: $(var coil_command_topic)}
+    - {from: coil/current_limit, to: $(var coil_current_limit_topic)}
 
 - node:
     if: $(var use_sim_coil)
@@ -107,6 +112,7 @@ launch:
     remap:
     - {from: coil/current_cmd, to: $(var coil_command_topic)}
     - {from: coil/current, to: $(var coil_current_topic)}
+    - {from: coil/current_limit, to: $(var coil_current_limit_topic)}
 
 - node:
     if: $(var record)
@@ -121,3 +127,4 @@ launch:
     remap:
     - {from: coil/current_cmd, to: $(var coil_command_topic)}
     - {from: coil/current, to: $(var coil_current_topic)}
+    - {from: coil/current_limit, to: $(var coil_current_limit_topic)}
