@@ -126,8 +126,9 @@ def test_a_driver_that_declares_nothing_is_warn_naming_the_topic(tmp_path: Path)
     rec = read_recording(run["bag"], command_topic=run["cmd"], current_topic=run["cur"])
     assert rec.command_current_a.max() == SKYHOOK_ON_A
     controller = [v for _, _, v in _statuses(run["bag"], "controller")]
-    assert controller and all(math.isnan(float(v["driver_current_limit_a"]))
-                              and float(v["current_limit_a"]) == 2.0 for v in controller)
+    assert controller
+    assert all(math.isnan(float(v["driver_current_limit_a"])) for v in controller), controller
+    assert all(float(v["current_limit_a"]) == 2.0 for v in controller), controller
 
 
 def _wait_for_line(proc: subprocess.Popen[str], text: str, timeout_s: float) -> str:
