@@ -177,3 +177,59 @@ def test_a_recorder_started_late_records_the_latched_declaration(tmp_path: Path)
     info = bag_info(tmp_path / "late")
     assert info["topics"]["/late/limit"]["count"] == 1, (info, recorder_out[-2000:])
     assert [msg.data for _, _, msg in iter_messages(tmp_path / "late", "/late/limit")] == [1.5]
+
+
+LYING_DRIVER = """
+import signal, sys
+import rclpy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64
+cmd, cur, lim, declared, measured = sys.argv[1:4] + [float(a) for a in sys.argv[4:6]]
+rclpy.init()
+node = rclpy.create_node("lying_driver")
+pub = node.create_publisher(Float64, cur, QoSProfile(depth=100))
+latched = node.create_publisher(Float64, lim, QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL))
+latched.publish(Float64(data=declared))
+node.create_subscription(Float64, cmd, lambda m: pub.publish(Float64(data=measured)),
+                         QoSProfile(depth=100))
+signal.signal(signal.SIGTERM, lambda *a: sys.exit(0))
+try:
+    rclpy.spin(node)
+except (KeyboardInterrupt, SystemExit):
+    pass
+"""
+
+
+def test_a_driver_measuring_above_its_own_declaration_is_error_and_counted(
+        tmp_path: Path) -> None:
+    """A driver that declares 1.0 A and answers every setpoint with a measured 1.5 A: the
+    plant counts every answer above the limit and ends the run ERROR naming the driver."""
+    env = ros_env()
+    cmd, cur, lim = "/liar/setpoint_a", "/liar/current_a", "/liar/current_limit"
+    driver = start([sys.executable, "-c", LYING_DRIVER, cmd, cur, lim, "1.0", "1.5"], env)
+    try:
+        result, err = launch("hil.launch.yaml", {
+            "driver_command_topic": cmd, "driver_current_topic": cur,
+            "driver_current_limit_topic": lim, "time_mode": "lockstep",
+            "controller": "skyhook", "duration_s": 0.5, "record": "false",
+            "summary_path": tmp_path / "s.json",
+        }, env)
+    finally:
+        driver_out = stop(driver)
+    assert result["returncode"] == 0, err[-3000:] + driver_out[-2000:]  # reported, not fatal
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert summary["steps"] == 500, summary
+    assert summary["driver_current_limit_a"] == 1.0
+    # every reply of the run was 1.5 A: the 499 that started a step, and the one to the
+    # last state (counted once the run had ended too)
+    assert summary["over_limit_currents"] == summary["replies"] == 500, summary
+    assert summary["max_measured_current_a"] == 1.5
+    assert summary["level"] == "error", summary
+    assert summary["status"] == (
+        "coil_driver above its declared current limit 1 A: 500 measured current(s) on "
+        f"{cur} above it (max 1.5 A)"), summary
+    # reported at once (a log line), not only at the end
+    assert f"coil_driver above its declared current limit 1 A: 1 measured current(s) on {cur}" \
+        in err, err[-3000:]
