@@ -233,3 +233,20 @@ def test_a_driver_measuring_above_its_own_declaration_is_error_and_counted(
     # reported at once (a log line), not only at the end
     assert f"coil_driver above its declared current limit 1 A: 1 measured current(s) on {cur}" \
         in err, err[-3000:]
+
+
+def test_the_simulated_driver_declares_the_model_limit_and_a_healthy_run_stays_ok(
+        tmp_path: Path) -> None:
+    result, err = launch("scenario.launch.yaml", {
+        "controller": "skyhook", "duration_s": 0.5, "bag_dir": tmp_path, "bag_name": "sim",
+        "summary_path": tmp_path / "s.json"}, ros_env())
+    assert result["returncode"] == 0, err[-3000:]
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert summary["steps"] == 500, summary
+    assert summary["driver_current_limit_a"] == 2.0
+    assert summary["current_limit_topic"] == "/coil/current_limit"
+    assert (summary["level"], summary["status"]) == ("ok", ""), summary
+    assert [msg.data for _, _, msg in iter_messages(tmp_path / "sim", "/coil/current_limit")] \
+        == [2.0]
+    rec = read_recording(tmp_path / "sim")
+    assert rec.command_current_a.max() == SKYHOOK_ON_A  # 2 A: nothing limited
