@@ -33,8 +33,9 @@ CLOCK_MONOTONIC, so other processes can time the driver's side; events ``start``
 ``exit``; line-buffered, so a killed driver's log is complete up to its death).
 
 Used by tests/test_ros_graph.py to check that a real driver replaces the simulated one by
-remapping alone (docs/node_graph.md, "Swapping in a real coil driver"), and by the fault
-tests to time 0 A from the amplifier's side.
+remapping alone (docs/node_graph.md, "Swapping in a real coil driver"), by the fault
+tests to time 0 A from the amplifier's side, and by tests/test_current_limit.py as a
+0..1.8 A amplifier declaring its limit.
 
     python tests/standin_coil_driver.py --command-topic /drv/setpoint --current-topic /drv/current
 """

@@ -6,6 +6,9 @@
 - :mod:`.pacer`: :class:`Pacer`, the real-time schedule (deadlines, lateness, misses, the
   busy loop's next tick and idle window);
 - :mod:`.stats`: :func:`percentiles` of the timing samples;
+- :mod:`.current_limit`: :class:`~.current_limit.DeclaredLimit`, the coil driver's declared
+  current limit (recorded, measured currents above it counted, WARN when none was declared
+  by the start) and :func:`~.current_limit.merge_status`;
 - :mod:`.loop`: :class:`PlantLoop`, the run as a state machine over the above and the
   library's ``PlantStepper`` (start-up, lock-step and real-time stepping, the end).
 
