@@ -250,3 +250,34 @@ def test_the_simulated_driver_declares_the_model_limit_and_a_healthy_run_stays_o
         == [2.0]
     rec = read_recording(tmp_path / "sim")
     assert rec.command_current_a.max() == SKYHOOK_ON_A  # 2 A: nothing limited
+
+
+def test_realtime_a_1_8_a_driver_is_never_commanded_more(tmp_path: Path) -> None:
+    """The same amplifier in real time (its own 1 kHz timer and watchdog): no command above
+    1.8 A, the plant's summary says 1.8 and counts no current above it. (Timing quality
+    under load is not judged here: the level may be WARN or ERROR on a loaded VM.)"""
+    env = ros_env()
+    cmd, cur, lim = "/rt18/setpoint_a", "/rt18/current_a", "/rt18/current_limit"
+    driver = start([sys.executable, STANDIN, "--command-topic", cmd, "--current-topic", cur,
+                    "--time-mode", "realtime", "--max-current-a", str(LIMIT_A),
+                    "--limit-topic", lim], env)
+    try:
+        result, err = launch("hil.launch.yaml", {
+            "driver_command_topic": cmd, "driver_current_topic": cur,
+            "driver_current_limit_topic": lim, "controller": "skyhook", "duration_s": 1.0,
+            "prewarm_levels": "true", "bag_dir": tmp_path, "bag_name": "rt",
+            "summary_path": tmp_path / "s.json",
+        }, env)
+    finally:
+        driver_out = stop(driver)
+    assert result["returncode"] == 0, err[-3000:] + driver_out[-2000:]
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert summary["time_mode"] == "realtime"
+    assert summary["driver_current_limit_a"] == LIMIT_A, summary
+    assert summary["over_limit_currents"] == 0, summary
+    assert summary["max_measured_current_a"] <= LIMIT_A
+    rec = read_recording(tmp_path / "rt", command_topic=cmd, current_topic=cur)
+    assert rec.command_current_a.size > 500
+    assert rec.command_current_a.max() == LIMIT_A  # skyhook switched on, limited
+    assert rec.measured_current_a.max() <= LIMIT_A
+    assert [msg.data for _, _, msg in iter_messages(tmp_path / "rt", lim)] == [LIMIT_A]
