@@ -86,13 +86,13 @@ class StandInDriver(Node):
         self.ramping = False
         self.stopping = False
         self.log = log
-        self.pub = self.create_publisher(Float64, current_topic, qos)
-        self.sub = self.create_subscription(Float64, command_topic, self.on_setpoint, qos)
-        if limit_topic:  # declared once, latched
+        if limit_topic:  # declared once, latched, before the current is published at all
             latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self.limit_pub = self.create_publisher(Float64, limit_topic, latched)
             self.limit_pub.publish(Float64(data=max_current_a))
+        self.pub = self.create_publisher(Float64, current_topic, qos)
+        self.sub = self.create_subscription(Float64, command_topic, self.on_setpoint, qos)
         if self.realtime:
             self.create_timer(dt_s, self.on_tick)
         self.write("start")

@@ -210,6 +210,13 @@ class CoilDriverNode(GraphNode):
         self._rejected_logged_s = -math.inf
         self._fresh = False
         self._realtime = self.params.time_mode == "realtime"
+        # The limit this driver accepts and drives, declared once, latched (transient local):
+        # the controller commands within it, the plant and the recorder know it. Published
+        # before the coil/current publisher exists: the plant starts only once that one is
+        # matched (and startup_settle_s later), so the declaration is out before the run.
+        self._limit_pub = self.create_publisher(Float64, COIL_CURRENT_LIMIT.name,
+                                                qos_profile(COIL_CURRENT_LIMIT))
+        self._limit_pub.publish(current_to_msg(self.params.max_current_a))
         self._pub = self.create_publisher(Float64, COIL_CURRENT.name, qos_profile(COIL_CURRENT))
         self._sub = self.create_subscription(
             Float64, COIL_CURRENT_CMD.name, self._on_command, qos_profile(COIL_CURRENT_CMD),
@@ -217,11 +224,6 @@ class CoilDriverNode(GraphNode):
         )
         self.command_topic = self._sub.topic_name
         """The resolved (remapped) command topic, the name the watchdog reports."""
-        # The limit this driver accepts and drives, declared once, latched (transient local):
-        # the controller commands within it, the plant and the recorder know it.
-        self._limit_pub = self.create_publisher(Float64, COIL_CURRENT_LIMIT.name,
-                                                qos_profile(COIL_CURRENT_LIMIT))
-        self._limit_pub.publish(current_to_msg(self.params.max_current_a))
         self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         self._tick_timer = None
         self._deadline_timer = None

@@ -17,9 +17,9 @@ command topic), to ``0 .. min(max_current_a, declared limit)``: a 1.8 A amplifie
 commanded 2 A. The limit in use and the declared one are in ``/diagnostics``
 (``current_limit_a``, ``driver_current_limit_a``: NaN while none is declared). A
 declaration that is not finite and > 0 A is a counted bad message, ignored. The limit
-applies from its arrival on: a driver's latched declaration is delivered when the
-subscription matches, before the plant's first state (the plant starts stepping
-``startup_settle_s``, 1 s, after the graph is connected). A malformed state message is
+applies from its arrival on: a driver publishes its declaration before its ``coil/current``
+publisher exists and the plant starts stepping ``startup_settle_s`` (1 s) after that one is
+matched, so the latched sample is delivered before the first state. A malformed state message is
 counted, logged and skipped: the node never crashes on input.
 
 **Fail-safe: 0 A** (the passive, de-energised seat; issue 11):
