@@ -44,13 +44,9 @@ Time modes (``time_mode``; the rules are :mod:`mreseat.plant_loop.loop`'s):
     (:func:`~mreseat.runtime.spin.spin_nodes`): no thread hand-off and no wake-up on the
     loop's path, for one CPU kept busy.
 
-**The driver's current limit** (:class:`~mreseat.plant_loop.current_limit.DeclaredLimit`):
-the latched ``coil/current_limit`` (remapped like the driver's other topics) is recorded and
-reported in ``/diagnostics`` and in the summary (``driver_current_limit_a``, ``null`` when
-none was declared); measured currents above it are counted (``over_limit_currents``: ERROR,
-the first one reported at once); no declaration by the start of the run is WARN (``no
-current limit declared on <topic>; assuming 2 A``). The plant still applies at most the
-model coil's 2 A.
+The driver's latched ``coil/current_limit`` is recorded, measured currents above it are
+counted (ERROR) and no declaration by the start is WARN
+(:class:`~mreseat.plant_loop.current_limit.DeclaredLimit`); the plant applies at most 2 A.
 
 The run ends after ``duration_s`` (or the end of the floor record) and the reply to the last
 state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the launch).
@@ -529,8 +525,7 @@ class PlantNode(GraphNode):
 
     def summary(self, last: int | None = None) -> dict[str, float | int | str]:
         """Counters of the run (also the ``/diagnostics`` values, over the ``last`` samples)
-        and the driver's current limit
-        (:class:`~mreseat.plant_loop.current_limit.DeclaredLimit`)."""
+        and the driver's current limit (``DeclaredLimit.summary``)."""
         level, status = self.diagnostic_status()
         return {**self.loop.summary(bad_messages=self.bad_messages, last=last),
                 **self.limit.summary(), "level": level, "status": status}
