@@ -204,3 +204,67 @@ def test_bad_messages_are_recorded_counted_and_reported_never_fatal(tmp_path: Pa
     assert values["bad_messages"] == "4", values
     assert last.level == 1  # WARN
     assert "ignored bad message on '/head/accel'" in out or "bad message" in out, out
+
+
+STATE_MONITOR = r"""
+import sys
+import rclpy
+from rclpy.serialization import deserialize_message
+from trajectory_msgs.msg import JointTrajectory
+from mreseat_msgs_py.qos import qos_profile
+from mreseat_msgs_py.topics import SUSPENSION_STATE
+rclpy.init()
+node = rclpy.create_node("state_monitor")
+out = open(sys.argv[1], "w")
+
+def seen(data):
+    msg = deserialize_message(data, JointTrajectory)
+    out.write(f"{msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec}\n")
+    out.flush()
+
+node.create_subscription(JointTrajectory, SUSPENSION_STATE.name, seen,
+                         qos_profile(SUSPENSION_STATE), raw=True)
+rclpy.spin(node)
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2])
+def test_a_recorder_sigkilled_in_a_real_time_graph_run_loses_at_most_a_quarter_second(
+        tmp_path: Path, seed: int) -> None:
+    """The scenario graph in real time (skyhook, 1 kHz, separate processes): the recorder
+    SIGKILLed at a seeded random time; the reference is the latest ``suspension/state`` stamp
+    a separate monitor process had received at the kill. The launcher stops the graph naming
+    the recorder, and the recovered bag holds the states up to at most 0.25 s before it."""
+    from test_process_faults import _graph, _run_args
+
+    with _graph(tmp_path, _run_args(tmp_path, "realtime", "rt")) as graph:
+        log = tmp_path / "states.txt"
+        monitor = start([sys.executable, "-c", STATE_MONITOR, str(log)], graph.env)
+        try:
+            assert wait_for(lambda: log.exists() and log.stat().st_size > 20_000, 90.0), (
+                graph.stderr())
+            nodes = graph.wait_running()
+            time.sleep(random.Random(seed).uniform(0.5, 2.5))
+            pid = next(p for p, r in nodes.items() if r == "recorder")
+            os.kill(pid, signal.SIGKILL)
+            seen_ns = int(log.read_text().split()[-1])
+            graph.launcher.wait(30)
+        finally:
+            stop(monitor)
+        assert graph.launcher.returncode == 1
+        assert graph.summary()["failed"] == ["recorder"]
+    bag = tmp_path / "rt"
+    assert "no metadata.yaml" in damage(bag)
+    report = recover_bag(bag)
+    out = Path(report.output)
+    _readable_by_both(out)
+    with AnyReader([out]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/suspension/state"]
+        last_ns = max(t for _, t, _ in reader.messages(connections=conns))
+        states = sum(c.msgcount for c in conns)
+    loss_s = (seen_ns - last_ns) * 1e-9
+    print(f"recorder SIGKILL at state {seen_ns * 1e-9:.3f} s: recovered {states} states, "
+          f"lost {loss_s:.3f} s")
+    assert states > 1000
+    assert loss_s <= MAX_LOSS_S
