@@ -182,3 +182,25 @@ def test_an_open_bag_is_recoverable_after_each_flush(tmp_path: Path) -> None:
     assert sorted(t for _, t, _ in _recovered(tmp_path / "rec")) == sorted(
         t for _, t, _ in records[:250])
     writer.close()
+
+
+def test_readers_skip_and_report_messages_that_do_not_decode(tmp_path: Path) -> None:
+    """What the recorder records from a garbage publisher: the readers skip it, count it,
+    and warn once; the good messages around it are read."""
+    import numpy as np
+    from test_mcap_append import _message
+
+    from mreseat.bags.reader import UndecodableMessages, iter_topics
+
+    rng = np.random.default_rng(0)
+    accel = "geometry_msgs/msg/AccelStamped"
+    with Writer(tmp_path / "g", version=8, storage_plugin=StoragePlugin.MCAP) as writer:
+        conn = writer.add_connection("/head/accel", accel, typestore=STORE)
+        writer.write(conn, 1, _message(accel, "/head/accel", 1, rng))
+        writer.write(conn, 2, b"\x00\x01\x00\x00" + bytes.fromhex("ffffffff") + b"garbage")
+        writer.write(conn, 3, b"\x00\x01\x00\x00\x05\x00\x00\x00")
+        writer.write(conn, 4, _message(accel, "/head/accel", 4, rng))
+    with pytest.warns(UndecodableMessages, match=r"skipped 2 messages .*'/head/accel': 2"):
+        assert [t for t, _, _ in iter_messages(tmp_path / "g", "head/accel")] == [1, 4]
+    with pytest.warns(UndecodableMessages, match="skipped 2"):
+        assert [t for _, t, _, _ in iter_topics(tmp_path / "g", ["head/accel"])] == [1, 4]

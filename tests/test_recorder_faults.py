@@ -24,7 +24,8 @@ from _ros_harness import ros_env, start, stop, wait_for
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 
-from mreseat.bags import bag_info, damage, recover_bag
+from mreseat.bags import bag_info, damage, iter_messages, recover_bag
+from mreseat.bags.reader import UndecodableMessages
 
 pytestmark = pytest.mark.ros
 
@@ -196,6 +197,10 @@ def test_bad_messages_are_recorded_counted_and_reported_never_fatal(tmp_path: Pa
         diag = [reader.deserialize(d, c.msgtype) for c, _, d in reader.messages(
             connections=[c for c in reader.connections if c.topic == "/diagnostics"])]
     assert any(b"garbage bytes" in d for _, d in raw)
+    # the bag's readers skip the two that do not decode, and say so (a warning, counted)
+    with pytest.warns(UndecodableMessages, match=r"skipped 2 messages"):
+        decoded = list(iter_messages(bag, "/head/accel"))
+    assert len(decoded) == sent + 2  # stamp -1 and 2038 decode: their bytes are a message
     assert all(0 < t < time.time_ns() for t, _ in raw)  # every log time a usable one
     statuses = [s for arr in diag for s in arr.status if s.name.endswith("recorder")]
     last = statuses[-1]

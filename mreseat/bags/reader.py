@@ -11,6 +11,7 @@ writer killed, a file cut) is :class:`BagDamagedError`, whose message says why a
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Collection, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -29,6 +30,7 @@ __all__ = [
     "BagDamagedError",
     "BagInfo",
     "TopicInfo",
+    "UndecodableMessages",
     "bag_info",
     "find_topic",
     "get_field",
@@ -135,31 +137,62 @@ def _read_errors(path: str | Path) -> Iterator[None]:
         raise BagError(msg) from err
 
 
-def _deserialize(reader: AnyReader, connection: Connection, raw: bytes) -> Any:
-    try:
-        return reader.deserialize(raw, connection.msgtype)
-    except Exception as err:
-        msg = f"cannot decode a {connection.msgtype} message on {connection.topic!r}: {err}"
-        raise BagError(msg) from err
+class UndecodableMessages(UserWarning):
+    """Messages of a bag that do not decode as their type were skipped (and counted)."""
+
+
+class _Decoder:
+    """Deserializes a bag's messages; one that does not decode as its type (the recorder
+    records garbage bytes as received) is skipped, counted per topic, and reported once by
+    :meth:`report` as an :class:`UndecodableMessages` warning."""
+
+    def __init__(self, reader: AnyReader, path: str | Path) -> None:
+        self.reader = reader
+        self.path = path
+        self.skipped: dict[str, int] = {}
+        self.first_error = ""
+
+    def __call__(self, connection: Connection, raw: bytes) -> Any | None:
+        try:
+            return self.reader.deserialize(raw, connection.msgtype)
+        except Exception as err:
+            if not self.skipped:
+                self.first_error = f"a {connection.msgtype} on {connection.topic!r}: {err}"
+            self.skipped[connection.topic] = self.skipped.get(connection.topic, 0) + 1
+            return None
+
+    def report(self) -> None:
+        if self.skipped:
+            total = sum(self.skipped.values())
+            msg = (f"bag {str(self.path)!r}: skipped {total} messages that do not decode as "
+                   f"their type ({self.skipped}; the first: {self.first_error})")
+            warnings.warn(msg, UndecodableMessages, stacklevel=3)
 
 
 def iter_messages(path: str | Path, topic: str) -> Iterator[tuple[int, str, Any]]:
     """Yield ``(log_time_ns, msgtype, message)`` of ``topic`` in log-time order.
 
     ``message`` is the rosbags dataclass of ``msgtype`` (typed ``Any``: its class is built
-    from the bag's message definitions at run time).
+    from the bag's message definitions at run time). A message that does not decode as its
+    type is skipped; the count is reported once, as an :class:`UndecodableMessages` warning.
 
     Raises
     ------
     BagError
-        Missing bag or topic, undecodable message, unreadable storage.
+        Missing, damaged or unreadable bag, missing topic.
     """
     reader = _open(path)
-    with _read_errors(path), reader:
-        name = find_topic([c.topic for c in reader.connections], topic)
-        conns = [c for c in reader.connections if c.topic == name]
-        for conn, log_ns, raw in reader.messages(connections=conns):
-            yield int(log_ns), conn.msgtype, _deserialize(reader, conn, raw)
+    decode = _Decoder(reader, path)
+    try:
+        with _read_errors(path), reader:
+            name = find_topic([c.topic for c in reader.connections], topic)
+            conns = [c for c in reader.connections if c.topic == name]
+            for conn, log_ns, raw in reader.messages(connections=conns):
+                message = decode(conn, raw)
+                if message is not None:
+                    yield int(log_ns), conn.msgtype, message
+    finally:
+        decode.report()
 
 
 def iter_topics(
@@ -179,26 +212,35 @@ def iter_topics(
     optional : collection of str
         Those of ``topics`` the bag may lack (or match ambiguously): they are skipped.
 
+    Messages that do not decode as their type are skipped and reported as in
+    :func:`iter_messages`.
+
     Raises
     ------
     BagError
-        Missing bag or required topic, undecodable message, unreadable storage.
+        Missing, damaged or unreadable bag, missing required topic.
     """
     reader = _open(path)
-    with _read_errors(path), reader:
-        names = [c.topic for c in reader.connections]
-        requested: dict[str, list[str]] = {}
-        for topic in topics:
-            try:
-                requested.setdefault(find_topic(names, topic), []).append(topic)
-            except BagError:
-                if topic not in optional:
-                    raise
-        conns = [c for c in reader.connections if c.topic in requested]
-        for conn, log_ns, raw in reader.messages(connections=conns):
-            message = _deserialize(reader, conn, raw)
-            for topic in requested[conn.topic]:
-                yield topic, int(log_ns), conn.msgtype, message
+    decode = _Decoder(reader, path)
+    try:
+        with _read_errors(path), reader:
+            names = [c.topic for c in reader.connections]
+            requested: dict[str, list[str]] = {}
+            for topic in topics:
+                try:
+                    requested.setdefault(find_topic(names, topic), []).append(topic)
+                except BagError:
+                    if topic not in optional:
+                        raise
+            conns = [c for c in reader.connections if c.topic in requested]
+            for conn, log_ns, raw in reader.messages(connections=conns):
+                message = decode(conn, raw)
+                if message is None:
+                    continue
+                for topic in requested[conn.topic]:
+                    yield topic, int(log_ns), conn.msgtype, message
+    finally:
+        decode.report()
 
 
 def bag_info(path: str | Path) -> BagInfo:
