@@ -10,6 +10,12 @@ itself, keeps the storage's and the writer's counters, and closes a full chunk w
 ``struct`` pack per index (:func:`_close_chunk`): the bag is byte for byte the one
 ``Writer.write`` makes (``tests/test_mcap_append.py``).
 
+:attr:`BagAppender.flush` closes the open chunk (if it holds a message) and flushes the file
+to the OS, on either path with the same bytes (``_close_chunk`` here, rosbags'
+``McapWriter.close_chunk`` on the library path): the recorder calls it every
+``chunk_period_s`` (0.1 s), so a SIGKILL loses only the open chunk, and the schemas and
+channels (rosbags writes them into the first chunk) are in the file from the first flush.
+
 That reaches into rosbags' internals (``McapWriter.chunk``, ``channel_stats``, the
 ``PendingChunk`` layout, ``Writer.counts``), so the direct path is taken only with the
 rosbags version it was checked against, :data:`CHECKED_ROSBAGS_VERSION` (the pin of
