@@ -73,10 +73,16 @@ def test_a_whole_bag_is_recovered_entirely(tmp_path: Path) -> None:
     assert (Path(report.output) / "metadata.yaml").is_file()
 
 
+@pytest.fixture(scope="module")
+def good_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One closed 2000-message bag, shared by the cut tests (only read)."""
+    return _good_bag(tmp_path_factory.mktemp("shared") / "good")
+
+
 @pytest.mark.parametrize("seed", range(8))
 def test_a_bag_cut_at_a_random_offset_keeps_every_complete_message(
-        tmp_path: Path, seed: int) -> None:
-    good = _good_bag(tmp_path / "good")
+        tmp_path: Path, good_bag: Path, seed: int) -> None:
+    good = good_bag
     data = (good / "good.mcap").read_bytes()
     order = _file_order(good / "good.mcap")
     cut = random.Random(seed).randrange(200, len(data) - 100)
