@@ -46,9 +46,12 @@ _NAME = re.compile(r"mreseat_p(\d+)x[0-9a-f]+_[ab]")
 """A namespace this module created: ``mreseat_p<creator pid>x<hex>_a`` / ``_b``."""
 
 
-def _ip(*args: str) -> None:
-    """Run ``ip args...``; raise RuntimeError naming the command and its error."""
-    proc = subprocess.run(["ip", *args], capture_output=True, text=True, check=False,
+def _ip(*args: str, fifo_priority: int = 0) -> None:
+    """Run ``ip args...`` (under ``chrt -f fifo_priority`` when given and ``chrt`` exists);
+    raise RuntimeError naming the command and its error."""
+    chrt = shutil.which("chrt") if fifo_priority else None
+    prefix = [chrt, "-f", str(fifo_priority)] if chrt else []
+    proc = subprocess.run([*prefix, "ip", *args], capture_output=True, text=True, check=False,
                           timeout=_IP_TIMEOUT_S)
     if proc.returncode != 0:
         msg = f"'ip {' '.join(args)}' failed ({proc.returncode}): {proc.stderr.strip()}"
@@ -88,10 +91,12 @@ class NetnsPair:
         """``cmd`` run inside namespace ``ns``."""
         return ["ip", "netns", "exec", ns, *cmd]
 
-    def set_link(self, ns: str, up: bool) -> None:
-        """Take the veth end in namespace ``ns`` up or down (``ip -n ns link set ...``)."""
+    def set_link(self, ns: str, up: bool, *, fifo_priority: int = 0) -> None:
+        """Take the veth end in namespace ``ns`` up or down (``ip -n ns link set ...``);
+        ``fifo_priority`` > 0 runs ``ip`` SCHED_FIFO (an ordinary ``ip`` took up to 0.6 s to
+        return beside a real-time graph's FIFO processes on two vCPUs)."""
         dev = self.veth_a if ns == self.ns_a else self.veth_b
-        _ip("-n", ns, "link", "set", dev, "up" if up else "down")
+        _ip("-n", ns, "link", "set", dev, "up" if up else "down", fifo_priority=fifo_priority)
 
     def pids(self) -> list[int]:
         """The processes still inside either namespace."""

@@ -7,12 +7,16 @@ holds the excitation, the plant, the controller and a recorder, namespace B the 
 coil driver (real time, its 20 ms ``command_timeout_s`` watchdog; the ideal coil, and the
 lag coil with its 200 A/s ramp to 0 A) and a second recorder of what B sees
 (``coil/current_cmd`` as the driver receives it, ``coil/current`` as it publishes it,
-``/diagnostics``; log time = reception wall time). The loop's nodes (plant, controller,
-coil driver) run SCHED_FIFO 50 as ``scheduling:=realtime`` runs them (what a lab would do;
-README, "Safety and failure behaviour": at the ordinary priority the driver's watchdog
-misses its time under load), and so do the two recorders, the test's clocks: at the
-ordinary priority on this loaded VM the driver once tripped 102 ms after its last command
-(its process not scheduled) and the recorders received in bursts, up to 0.2 s late.
+``/diagnostics``; log time = reception wall time). The coil driver runs SCHED_FIFO 60 and
+B's recorder, the test's clock for it, SCHED_FIFO 50 (``scheduling:=realtime`` runs the
+loop's nodes at 50; README, "Safety and failure behaviour": at the ordinary priority the
+driver's watchdog misses its time under load): at the ordinary priority on this loaded
+VM the driver once tripped 102 ms after its last command (its process not scheduled) and
+the recorders received in bursts, up to 0.2 s late. The plant, the controller and A's
+recorder keep the ordinary priority: with five or six FIFO processes on the two vCPUs
+(beside other tests' FIFO processes) all of them, the driver included, stalled together
+for 30-60 ms at a time (the signature of the kernel's RT throttling, 95 % of each second,
+which dmesg reported active).
 After ~2 s of healthy real-time stepping the driver's end of the link (in B) is taken down
 for ~1 s, then up again. The plant runs with ``fault_timeout_s`` 10 s, longer than the
 outage, so the run survives it.
@@ -91,7 +95,7 @@ HEALTHY_S = 2.0
 """Healthy stepping before the outage [s]."""
 OUTAGE_S = 1.0
 """How long the link is down [s]."""
-AFTER_S = 2.0
+AFTER_S = 3.0
 """Stepping after the link returns, before the run's end [s]."""
 FAULT_TIMEOUT_S = 10.0
 """The plant's fault timeout: longer than the outage, so the run survives it."""
@@ -106,8 +110,12 @@ LAG_SLEW_A_PER_S = 200.0
 """The lag model's slew limit (the driver's default ``slew_rate_a_per_s``), the rate of its
 ramp to 0 A."""
 FIFO_PRIORITY = 50
-"""SCHED_FIFO priority of the loop's nodes and of the recorders (the value of
-config/scheduling_realtime.yaml; the test runs as root, as the namespaces need)."""
+"""SCHED_FIFO priority of B's recorder (the value of config/scheduling_realtime.yaml; the
+test runs as root, as the namespaces need)."""
+DRIVER_FIFO_PRIORITY = 60
+"""The coil driver's: above the rest, so that it is not kept waiting by the other FIFO
+processes (at 50 like the others it once received its commands 51 ms after B's recorder
+did, at a load average of 14)."""
 OFF_CURRENT_A = 0.5
 """The skyhook's off current: the commands are 0.5 or 2 A, so the driver's 0 A is its
 fail-safe, never a command."""
@@ -166,18 +174,19 @@ class TwoHostGraph:
             self._add("recorder_b", pair.ns_b, "recorder_node", fifo, f"output_dir:={tmp}",
                       "bag_name:=b", "log_time:=wall",
                       "topics:=['/coil/current_cmd', '/coil/current', '/diagnostics']")
-            self._add("coil_driver", pair.ns_b, "coil_driver_node", rt, fifo,
+            self._add("coil_driver", pair.ns_b, "coil_driver_node", rt,
+                      f"thread_priority:={DRIVER_FIFO_PRIORITY}",
                       f"model:={model}",
                       f"command_timeout_s:={COMMAND_TIMEOUT_S}")
-            self._add("recorder", pair.ns_a, "recorder_node", fifo, f"output_dir:={tmp}",
+            self._add("recorder", pair.ns_a, "recorder_node", f"output_dir:={tmp}",
                       "bag_name:=a", "log_time:=wall")
             # never 0 A while healthy: every loss of the commands trips the watchdog
-            self._add("controller", pair.ns_a, "controller_node", rt, fifo,
+            self._add("controller", pair.ns_a, "controller_node", rt,
                       "controller:=skyhook",
                       f"options:='{{off_current_a: {OFF_CURRENT_A}}}'")
             self._add("excitation", pair.ns_a, "excitation_node", rt, "duration_s:=120.0",
                       "profile:=bell412-noise")
-            self._add("plant", pair.ns_a, "plant_node", rt, fifo,
+            self._add("plant", pair.ns_a, "plant_node", rt,
                       f"duration_s:={duration_s}",
                       f"summary_path:={self.summary_path}", "publish_sensor_topics:=false",
                       f"fault_timeout_s:={FAULT_TIMEOUT_S}")
@@ -238,6 +247,17 @@ def statuses(bag: Path, node: str) -> list[tuple[float, int, str]]:
     return out
 
 
+def driver_values(bag: Path, stamp_s: float) -> dict[str, str]:
+    """The values of the coil driver's ``/diagnostics`` status stamped ``stamp_s``."""
+    for _, _, msg in iter_messages(bag, "/diagnostics"):
+        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        for status in msg.status:
+            if status.name.endswith("coil_driver") and stamp == stamp_s:
+                return {kv.key: kv.value for kv in status.values}
+    msg = f"no coil_driver status stamped {stamp_s}"
+    raise AssertionError(msg)
+
+
 def log_time(line: str) -> float:
     """The wall time [s] of an rclpy log line (``[ERROR] [1797449034.108146512] [...]``;
     0 for another line)."""
@@ -270,11 +290,11 @@ def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_
         packets_before = link_packets(pair)
         # the link is certainly down from down_done_s to up_s (the ip commands take a while)
         down_s = time.time()
-        pair.set_link(pair.ns_b, up=False)
+        pair.set_link(pair.ns_b, up=False, fifo_priority=DRIVER_FIFO_PRIORITY)
         down_done_s = time.time()
         time.sleep(OUTAGE_S)
         up_s = time.time()
-        pair.set_link(pair.ns_b, up=True)
+        pair.set_link(pair.ns_b, up=True, fifo_priority=DRIVER_FIFO_PRIORITY)
         shm = {name: shm_mappings(node.proc.pid) for name, node in graph.nodes.items()
                if node.proc.poll() is None}
         ended = wait_for(lambda: graph["plant"].proc.poll() is not None, AFTER_S + 15.0)
@@ -301,8 +321,8 @@ def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_
     first_back_s = resumed[0][0]
     # The driver's 0 A of the outage: the run of 0 A currents that lasts until commands
     # come back, and the ramp down to it (each step at most S dt: the ideal coil at once).
-    # The times are the B recorder's receptions; under load the driver's own may lag them,
-    # which WAKE_UP_ALLOWANCE_S covers.
+    # The times are the B recorder's receptions; under load the driver's own may differ by a
+    # few ms either way (WAKE_UP_ALLOWANCE_S); the driver's own account is checked below.
     after = [c for c in currents if last_cmd_s < c[0] < first_back_s]
     assert after, currents[-20:]
     nonzero = [k for k, c in enumerate(after) if c[1] != 0.0]
@@ -344,6 +364,12 @@ def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_
                      if s[1] == ERROR and down_s < s[0] < up_s]
     assert driver_errors, statuses(graph.bag_b, "coil_driver")
     assert driver_errors[0][2].startswith("watchdog: no valid command on /coil/current_cmd")
+    # the driver's own account (published at the trip): how old its last valid command was;
+    # B's recorder, the independent clock above, receives beside the driver, a few ms apart
+    age_s = float(driver_values(graph.bag_b, driver_errors[0][0])["command_age_s"])
+    print(f"two hosts: the driver's ERROR says its last valid command was {1e3 * age_s:.1f} ms "
+          "old at the trip")
+    assert COMMAND_TIMEOUT_S <= age_s <= COMMAND_TIMEOUT_S + 2 * PERIOD_S + WAKE_UP_ALLOWANCE_S
 
     # --- A: the plant reported the silent driver, went on stepping, and the loop resumed
     plant = statuses(graph.bag_a, "plant")
