@@ -109,6 +109,16 @@ def test_every_value_type_is_range_checked(context: Any, node: str, arg: str,
         cls(context=context, use_global_arguments=False, cli_args=["--ros-args", "-p", arg])
 
 
+def test_an_output_dir_that_cannot_be_made_is_a_clear_error(context: Any) -> None:
+    """Issue 12: ``output_dir:=/proc/x`` ended in a FileNotFoundError traceback."""
+    from mreseat.nodes.recorder_node import RecorderNode
+
+    with pytest.raises(ParameterError, match=r"output_dir='/proc/x' cannot be created \(No "
+                                             r"such file or directory\); expected a writable"):
+        RecorderNode(context=context, use_global_arguments=False,
+                     cli_args=["--ros-args", "-p", "output_dir:=/proc/x"])
+
+
 def test_invalid_parameters_raise_with_the_value(context: Any) -> None:
     from mreseat.nodes.coil_driver_node import CoilDriverNode
     from mreseat.nodes.plant_node import PlantNodeParameters

@@ -117,7 +117,12 @@ class RecorderNode(GraphNode):
         if self.bag_path.exists():
             msg = f"bag {str(self.bag_path)!r} already exists; choose another bag_name"
             raise ParameterError(msg)
-        self.bag_path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self.bag_path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as err:  # e.g. output_dir:=/proc/x (issue 12: a traceback)
+            msg = (f"output_dir={self.params.output_dir!r} cannot be created ({err.strerror}); "
+                   "expected a writable directory")
+            raise ParameterError(msg) from err
         self._typestore = get_typestore(Stores.ROS2_JAZZY)
         self._writer = Writer(self.bag_path, version=8, storage_plugin=StoragePlugin.MCAP)
         try:
