@@ -273,3 +273,59 @@ def test_a_recorder_sigkilled_in_a_real_time_graph_run_loses_at_most_a_quarter_s
           f"lost {loss_s:.3f} s")
     assert states > 1000
     assert loss_s <= MAX_LOSS_S
+
+
+def _mount_tmpfs(path: Path, size: str) -> str:
+    """Mount a tmpfs of ``size`` at ``path``; '' on success, else why it cannot be done."""
+    import shutil
+    import subprocess
+
+    if os.geteuid() != 0 or shutil.which("mount") is None:
+        return "needs root and mount(8) to make a small filesystem"
+    path.mkdir()
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)],
+                          capture_output=True, text=True, check=False)
+    return "" if done.returncode == 0 else f"mount -t tmpfs failed: {done.stderr.strip()}"
+
+
+def test_a_full_disk_stops_recording_cleanly_with_error_and_status_1(tmp_path: Path) -> None:
+    """Issue 12: on a full disk the recorder died with an OSError traceback. Now it stops
+    writing, reports ERROR (its log; /diagnostics), ends with status 1 (the launcher then
+    stops the graph, actuation first), and what reached the disk is recoverable."""
+    import subprocess
+
+    small = tmp_path / "small"
+    why = _mount_tmpfs(small, "192k")
+    if why:
+        pytest.skip(why)
+    env = ros_env()
+    try:
+        pub = start([sys.executable, "-c", PUBLISHER, "good", "20"], env)
+        rec = _recorder(small, "full", env)
+        try:
+            assert wait_for(lambda: rec.poll() is not None, 30.0), "the recorder did not stop"
+        finally:
+            rec_out = stop(rec)
+            stop(pub)
+        assert rec.returncode == 1, rec_out[-3000:]
+        assert "Traceback" not in rec_out, rec_out[-3000:]
+        assert "No space left on device" in rec_out, rec_out[-3000:]
+        assert "recording stopped (recover what is on disk: mreseat bag recover" in rec_out
+        bag = small / "full"
+        assert "no metadata.yaml" in damage(bag)
+        report = recover_bag(bag, tmp_path / "recovered")  # out of the full filesystem
+        assert report.message_count > 0, report
+        assert set(TOPICS) <= set(report.topics)
+    finally:
+        subprocess.run(["umount", "-l", str(small)], check=False)
+
+
+def test_a_bag_that_recorded_nothing_is_removed(tmp_path: Path) -> None:
+    """A run that fails before anything is published leaves no empty bag folder behind."""
+    env = ros_env()
+    rec = _recorder(tmp_path, "empty", env, "-p", "diagnostics_period_s:=0.0")
+    time.sleep(3.0)
+    out = stop(rec)
+    assert rec.returncode == 0, out[-3000:]
+    assert not (tmp_path / "empty").exists(), out[-3000:]
+    assert "no message was recorded: removed" in out

@@ -145,7 +145,8 @@ def test_string_array_parameter_selects_recorded_topics(context: Any, tmp_path: 
     finally:
         recorder.close()
         recorder.destroy_node()
-    assert (tmp_path / "sel" / "metadata.yaml").is_file()
+    # nothing was published: the empty bag is removed (issue 12: no empty bag folder behind)
+    assert not (tmp_path / "sel").exists()
 
 
 def test_nodes_record_their_paths_and_log_each_choice_once(context: Any) -> None:

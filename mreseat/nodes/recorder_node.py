@@ -32,7 +32,9 @@ recorded as received with the latest usable stamp as its log time
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
+import shutil
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -135,6 +137,8 @@ class RecorderNode(GraphNode):
         self._bag_flush = appender.flush
         self.record_path("recorder", appender.path, appender.fallback_reason)
         self._open = True
+        self.write_error = ""
+        """Why the bag could no longer be written (``""`` while it can)."""
         self._log_clock = LogClock()
         self.chunks_closed = 0
         self._subs: dict[str, Any] = {}
@@ -203,13 +207,49 @@ class RecorderNode(GraphNode):
                 # recorded all the same (the bytes as received), with the fallback log time
                 self.bad_message(topic, ValueError(
                     f"{self._log_clock.last_problem}; recorded at log time {log_ns} ns"))
-        self._bag_write(self._conns[topic], log_ns, data)
+        try:
+            self._bag_write(self._conns[topic], log_ns, data)
+        except OSError as err:  # a full chunk is written to the file here
+            self._write_failed(err)
+            return
         self.counts[topic] += 1
 
     def flush(self) -> None:
         """Close the open chunk (if it holds a message) and flush the bag file to the OS."""
-        if self._open and self._bag_flush():
-            self.chunks_closed += 1
+        try:
+            if self._open and self._bag_flush():
+                self.chunks_closed += 1
+        except OSError as err:
+            self._write_failed(err)
+
+    def _write_failed(self, err: OSError) -> None:
+        """The bag cannot be written (a full disk, a lost drive): stop writing, keep what is
+        on disk (its complete chunks: ``mreseat bag recover``), report ERROR and end the
+        node with status 1, so the launcher stops the graph (actuation first)."""
+        if self.write_error:
+            return
+        self._open = False
+        self.write_error = (f"cannot write {str(self.bag_path)!r}: {err.strerror or err} "
+                            f"after {sum(self.counts.values())} messages; recording stopped "
+                            f"(recover what is on disk: mreseat bag recover '{self.bag_path}')")
+        self.get_logger().error(self.write_error)
+        self.publish_diagnostics()
+        with contextlib.suppress(OSError, ValueError):  # nothing more can be written
+            self._writer.storage.bio.close()  # type: ignore[union-attr]
+        if not self.done.done():
+            self.done.set_result(False)
+
+    @property
+    def failed(self) -> str:
+        """Why recording failed (``""`` if it did not): the exit status and the
+        single-process launcher's verdict."""
+        return self.write_error
+
+    def diagnostic_status(self) -> tuple[str, str]:
+        """ERROR once the bag could not be written; else the base class's level."""
+        if self.write_error:
+            return "error", self.write_error
+        return super().diagnostic_status()
 
     def _discover(self) -> None:
         for name, types in self.get_topic_names_and_types():
@@ -235,13 +275,24 @@ class RecorderNode(GraphNode):
         return True
 
     def close(self) -> None:
-        """Close the bag (writes the MCAP summary and ``metadata.yaml``)."""
-        if self._open:
-            self._open = False
+        """Close the bag (writes the MCAP summary and ``metadata.yaml``); a bag that holds no
+        message at all (a run that failed before anything was published) is removed, so a
+        failed run leaves no empty bag folder behind."""
+        if not self._open:
+            return
+        self._open = False
+        try:
             self._writer.close()
-            self.get_logger().info(
-                f"wrote {sum(self.counts.values())} messages to {self.bag_path}"
-            )
+        except OSError as err:
+            self._open = True  # _write_failed closes the file and reports
+            self._write_failed(err)
+            return
+        total = sum(self.counts.values())
+        if total == 0:
+            shutil.rmtree(self.bag_path, ignore_errors=True)
+            self.get_logger().warning(f"no message was recorded: removed {self.bag_path}")
+            return
+        self.get_logger().info(f"wrote {total} messages to {self.bag_path}")
 
 
 def create_node(**kwargs: Any) -> RecorderNode:
@@ -250,8 +301,19 @@ def create_node(**kwargs: Any) -> RecorderNode:
 
 
 def main(args: Sequence[str] | None = None) -> int:
-    """Run the recorder alone (``ros2 run mreseat recorder``)."""
-    return run_node(RecorderNode, args)
+    """Run the recorder alone (``ros2 run mreseat recorder``); exit 1 if the bag could not
+    be written."""
+    holder: list[RecorderNode] = []
+
+    def factory() -> RecorderNode:
+        node = RecorderNode()
+        holder.append(node)
+        return node
+
+    code = run_node(factory, args)
+    if code == 0 and holder and holder[0].write_error:
+        return 1
+    return code
 
 
 if __name__ == "__main__":
