@@ -244,3 +244,22 @@ def test_read_recording_decodes_the_topic_contract(tmp_path: Path) -> None:
                                        r"'seat', 'mre', 'head'\]; expected \['floor', 'seat', "
                                        r"'connector', 'head'\]"):
         read_recording(bad)
+
+
+def test_bag_info_counts_the_states_missing_from_the_step_stamps(tmp_path: Path) -> None:
+    """Issue 12: 110 ms of states missing from a real-time bag went unnoticed. ``bag info``
+    counts them from the gaps in the step stamps (here steps 40..149 and 300 left out)."""
+    from mreseat.bags import bag_info
+
+    kept = [k for k in range(400) if not (40 <= k < 150 or k == 300)]
+    path = tmp_path / "gappy"
+    with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as writer:
+        state = writer.add_connection(SUSPENSION_STATE.name, SUSPENSION_STATE.msg_type,
+                                      typestore=TS)
+        for k in kept:
+            ns = k * 1_000_000
+            msg = _state(ns, list(STATE_JOINTS), [0.0] * 4, [0.0] * 4, [0.0] * 4, 0.0)
+            writer.write(state, ns, TS.serialize_cdr(msg, SUSPENSION_STATE.msg_type))
+    info = bag_info(path)
+    assert info["topics"][SUSPENSION_STATE.name]["count"] == 400 - 111
+    assert info["lost_states"] == 111

@@ -329,3 +329,54 @@ def test_a_bag_that_recorded_nothing_is_removed(tmp_path: Path) -> None:
     assert rec.returncode == 0, out[-3000:]
     assert not (tmp_path / "empty").exists(), out[-3000:]
     assert "no message was recorded: removed" in out
+
+
+GAPPY = r"""
+import time
+import rclpy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+rclpy.init()
+node = rclpy.create_node("gappy")
+state = node.create_publisher(JointTrajectory, "/suspension/state",
+                              QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+while state.get_subscription_count() == 0:
+    rclpy.spin_once(node, timeout_sec=0.05)
+time.sleep(0.5)
+for k in [k for k in range(300) if not 100 <= k < 150]:  # 50 states never sent
+    s = JointTrajectory()
+    s.header.stamp.sec, s.header.stamp.nanosec = divmod(k * 1_000_000, 1_000_000_000)
+    s.joint_names = ["floor", "seat", "connector", "head"]
+    s.points = [JointTrajectoryPoint(positions=[0.0] * 4, velocities=[0.0] * 4,
+                                     accelerations=[0.0] * 4, effort=[0.0] * 4)]
+    state.publish(s)
+    time.sleep(0.001)
+time.sleep(1.0)
+print("sent", flush=True)
+rclpy.shutdown()
+"""
+
+
+def test_lost_states_are_counted_and_reported(tmp_path: Path) -> None:
+    """Issue 12: losses were silent. States missing from the stream (50 of 300, a gap in
+    the step stamps) are counted live (``lost_states``, WARN, a log line naming the topic)
+    and by ``bag info`` (``lost_states``) from the bag."""
+    env = ros_env()
+    rec = _recorder(tmp_path, "gappy", env, "-p", "diagnostics_period_s:=0.2")
+    pub = start([sys.executable, "-c", GAPPY], env)
+    try:
+        assert wait_for(lambda: pub.poll() is not None, 40.0)
+    finally:
+        pub_out = stop(pub)
+        rec_out = stop(rec)
+    assert "sent" in pub_out, pub_out
+    assert "50 message(s) lost on '/suspension/state' before the state stamped 0.150 s" in (
+        rec_out), rec_out[-3000:]
+    bag = tmp_path / "gappy"
+    assert bag_info(bag)["lost_states"] == 50
+    diagnostics = [m for _, _, m in iter_messages(bag, "/diagnostics")]
+    last = next(s for m in reversed(diagnostics) for s in m.status if s.name == "/recorder")
+    values = {v.key: v.value for v in last.values}
+    assert (values["lost_states"], values["state_gaps"]) == ("50", "1"), values
+    assert last.level in (1, b"\x01"), last  # WARN

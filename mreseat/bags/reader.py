@@ -11,13 +11,17 @@ writer killed, a file cut) is :class:`BagDamagedError`, whose message says why a
 
 from __future__ import annotations
 
+import struct
 import warnings
 from collections.abc import Collection, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypedDict
 
+import numpy as np
+
 from mreseat.bags.recover import damage
+from mreseat.recording.step_gaps import StepGaps
 from mreseat_core.errors import BagError
 
 if TYPE_CHECKING:
@@ -57,13 +61,19 @@ class TopicInfo(TypedDict):
 
 
 class BagInfo(TypedDict):
-    """What ``mreseat bag info`` prints (times in ns and s as the key says)."""
+    """What ``mreseat bag info`` prints (times in ns and s as the key says).
+
+    ``lost_states``: ``suspension/state`` messages missing from the bag, counted from the
+    gaps in their step stamps at the bag's own step period (the median stamp difference;
+    :class:`mreseat.recording.step_gaps.StepGaps`); 0 for a bag without states.
+    """
 
     path: str
     message_count: int
     duration_s: float
     start_time_ns: int
     topics: dict[str, TopicInfo]
+    lost_states: int
 
 
 def _typestore() -> Typestore:
@@ -252,16 +262,40 @@ def bag_info(path: str | Path) -> BagInfo:
                 c.topic: {"type": c.msgtype, "count": int(c.msgcount)} for c in reader.connections
             }
             duration_ns = int(reader.duration) if reader.message_count else 0
+            states = [c for c in reader.connections  # in any namespace
+                      if c.topic.lstrip("/").endswith("suspension/state")
+                      and c.msgtype == "trajectory_msgs/msg/JointTrajectory"]
             return {
                 "path": str(path),
                 "message_count": int(reader.message_count),
                 "duration_s": duration_ns * 1e-9,
                 "start_time_ns": int(reader.start_time) if reader.message_count else 0,
                 "topics": topics,
+                "lost_states": _lost_states(reader, states) if states else 0,
             }
     except Exception as err:
         msg = f"cannot read bag {str(path)!r}: {err}"
         raise BagError(msg) from err
+
+
+def _lost_states(reader: Any, connections: list[Any]) -> int:
+    """States missing from the bag (see :class:`BagInfo`): the header stamps read from the
+    raw CDR (sec, nanosec at bytes 4..12), no deserialisation."""
+    stamps: list[int] = []
+    for _, _, raw in reader.messages(connections=connections):
+        if len(raw) >= 12:
+            sec, nanosec = struct.unpack_from("<iI", raw, 4)
+            stamps.append(sec * 1_000_000_000 + nanosec)
+    if len(stamps) < 3:
+        return 0
+    stamps.sort()
+    period_ns = float(np.median(np.diff(stamps)))
+    if period_ns <= 0.0:
+        return 0
+    gaps = StepGaps(1e9 / period_ns)
+    for stamp in stamps:
+        gaps.feed(stamp)
+    return gaps.lost
 
 
 def get_field(message: Any, field: str, msgtype: str) -> float:

@@ -68,6 +68,9 @@ def command_info(args: argparse.Namespace) -> int:
     print(f"{info['path']}: {info['message_count']} messages, {info['duration_s']:.3f} s")
     for topic, entry in sorted(info["topics"].items()):
         print(f"  {topic:<40} {entry['type']:<40} {entry['count']:>9}")
+    if info["lost_states"]:
+        print(f"  LOST: {info['lost_states']} suspension/state messages (gaps in the step "
+              "stamps)")
     return 0
 
 

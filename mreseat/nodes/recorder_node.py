@@ -46,13 +46,14 @@ from rclpy.qos import HistoryPolicy, QoSProfile
 from mreseat.recording.log_time import LogClock
 from mreseat.recording.mcap_append import bag_appender
 from mreseat.recording.stamps import stamp_offset
+from mreseat.recording.step_gaps import StepGaps
 from mreseat.runtime.graph_node import GraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
 from mreseat_core.errors import BagError, ParameterError
 from mreseat_msgs_py.conversions import message_class
 from mreseat_msgs_py.qos import qos_profile
-from mreseat_msgs_py.topics import DIAGNOSTICS, TOPICS
+from mreseat_msgs_py.topics import DIAGNOSTICS, SUSPENSION_STATE, TOPICS
 
 __all__ = ["RecorderNode", "RecorderParameters", "create_node", "main"]
 
@@ -82,6 +83,10 @@ class RecorderParameters:
     )
     diagnostics_period_s: float = param(
         1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
+    )
+    rate_hz: float = param(
+        1000.0, "The plant's step rate [Hz]: lost suspension/state messages are counted from "
+        "the gaps in their step stamps", low=1.0, high=100000.0,
     )
     chunk_period_s: float = param(
         0.1,
@@ -139,6 +144,9 @@ class RecorderNode(GraphNode):
         self._open = True
         self.write_error = ""
         """Why the bag could no longer be written (``""`` while it can)."""
+        # the states' step stamps (log_time: stamp) tell how many never arrived
+        self._state_topic = self.resolve_topic_name(SUSPENSION_STATE.name)
+        self._state_gaps = StepGaps(self.params.rate_hz)
         self._log_clock = LogClock()
         self.chunks_closed = 0
         self._subs: dict[str, Any] = {}
@@ -213,6 +221,12 @@ class RecorderNode(GraphNode):
             self._write_failed(err)
             return
         self.counts[topic] += 1
+        if topic == self._state_topic and offset is not None and (
+                lost := self._state_gaps.feed(log_ns)):
+            self.get_logger().warning(
+                f"{lost} message(s) lost on {topic!r} before the state stamped "
+                f"{log_ns * 1e-9:.3f} s ({self._state_gaps.lost} so far)",
+                throttle_duration_sec=1.0)
 
     def flush(self) -> None:
         """Close the open chunk (if it holds a message) and flush the bag file to the OS."""
@@ -249,6 +263,10 @@ class RecorderNode(GraphNode):
         """ERROR once the bag could not be written; else the base class's level."""
         if self.write_error:
             return "error", self.write_error
+        gaps = self._state_gaps
+        if gaps.lost:
+            return "warn", (f"{gaps.lost} message(s) lost on {self._state_topic} in "
+                            f"{gaps.gaps} gap(s), the longest {gaps.largest_gap_steps} steps")
         return super().diagnostic_status()
 
     def _discover(self) -> None:
@@ -268,6 +286,8 @@ class RecorderNode(GraphNode):
         values["messages"] = sum(self.counts.values())
         values["bad_stamps"] = self._log_clock.bad_stamps
         values["chunks_closed"] = self.chunks_closed
+        values["lost_states"] = self._state_gaps.lost
+        values["state_gaps"] = self._state_gaps.gaps
         values["bag_path"] = str(self.bag_path)
         return values
 
