@@ -124,6 +124,7 @@ launch:
     - from: $(var config)/scheduling_$(var scheduling).yaml
     - {name: output_dir, value: $(var bag_dir)}
     - {name: bag_name, value: "'$(var bag_name)'"}
+    - {name: rate_hz, value: $(var rate_hz)}
     remap:
     - {from: coil/current_cmd, to: $(var coil_command_topic)}
     - {from: coil/current, to: $(var coil_current_topic)}
