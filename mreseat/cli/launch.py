@@ -8,6 +8,14 @@ recorder last (:mod:`mreseat.launcher.run`). A bare file name is looked up in th
 
 ``--json`` prints one JSON document on standard output (the nodes' own output goes to
 standard error), strict JSON: a value that is not a finite number is ``null``.
+
+**Closed to strangers by default**: the graph discovers only this host
+(``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, :mod:`mreseat.runtime.discovery`) unless
+``--discovery subnet`` (a driver on another computer) or an explicit
+``ROS_AUTOMATIC_DISCOVERY_RANGE`` asks for the network. Any process in the same domain on
+the reachable hosts can publish setpoints: see docs/node_graph.md, "Running on two
+computers", for SROS2. A launch file's ``executable`` entities run the commands they name:
+launch only files you trust.
 """
 
 from __future__ import annotations
@@ -18,6 +26,7 @@ import sys
 from typing import Any
 
 from mreseat.launcher.description import resolve_launch_file
+from mreseat.runtime.discovery import DISCOVERY_RANGES
 from mreseat_core.errors import ConfigError
 from mreseat_core.strict_json import strict_json
 
@@ -39,7 +48,10 @@ def command(args: argparse.Namespace) -> int:
     """Run the launch file; return 0 when every process exited cleanly, else 1."""
     from mreseat.launcher.description import parse_launch_file
     from mreseat.launcher.run import run_launch
+    from mreseat.runtime.discovery import apply_discovery_default
 
+    # before any rclpy context (single-process mode) or node process (they inherit it)
+    discovery = apply_discovery_default(requested=args.discovery)
     path = resolve_launch_file(args.launch_file)
     description = parse_launch_file(path, _overrides(args.arguments))
     if args.show_args:
@@ -51,6 +63,7 @@ def command(args: argparse.Namespace) -> int:
     )
     summary: dict[str, Any] = {
         "launch_file": str(path),
+        "discovery": discovery,
         "returncode": result.returncode,
         "exit_codes": dict(result.exit_codes),
         "timed_out": result.timed_out,
@@ -90,4 +103,8 @@ def register(subparsers: Any) -> None:
         "--show-args", action="store_true", help="print the resolved launch arguments and exit"
     )
     parser.add_argument("--json", action="store_true", help="print one JSON summary to stdout")
+    parser.add_argument(
+        "--discovery", choices=DISCOVERY_RANGES, default=None,
+        help="ROS_AUTOMATIC_DISCOVERY_RANGE of every node (default: localhost, unless the "
+             "environment sets it): subnet for a driver on another computer")
     parser.set_defaults(func=command)

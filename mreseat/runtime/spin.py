@@ -42,6 +42,7 @@ from rclpy.executors import Executor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import ok, try_shutdown
 
+from mreseat.runtime.discovery import apply_discovery_default
 from mreseat.runtime.graph_node import GraphNode, IdleJobs
 from mreseat.runtime.parent_watch import ParentWatch
 from mreseat.runtime.path_report import write_path_report
@@ -305,6 +306,11 @@ def run_node(factory: Callable[[], GraphNode], args: Sequence[str] | None = None
     prefer_synchronous_publishing()
     reduce_timer_slack()  # before rclpy.init: the DDS threads inherit it
     parent = ParentWatch.start()
+    try:
+        apply_discovery_default()  # LOCALHOST unless the network was asked for (issue 12)
+    except ParameterError as err:
+        print(f"ERROR: {err}", file=sys.stderr)
+        return 2
     rclpy.init(args=list(args) if args is not None else None,
                signal_handler_options=SignalHandlerOptions.NO)
     _install_signal_handlers()
