@@ -41,7 +41,8 @@ required to be ROS-free; ``mreseat`` is the ROS application, except for the plan
 logic (``mreseat.plant_loop``), kept ROS-free so that it is tested without ROS."""
 ROS_FREE_MODULES = ("mreseat_msgs_py.topics", "mreseat.plant_loop", "mreseat.recording",
                     "mreseat.runtime.timer_slack", "mreseat.runtime.path_report",
-                    "mreseat.runtime.parent_watch", "mreseat.actuation")
+                    "mreseat.runtime.parent_watch", "mreseat.runtime.lifecycle_states",
+                    "mreseat.launcher.lifecycle_plan", "mreseat.actuation")
 """Modules (a package: with its submodules) outside ``ROS_FREE_PACKAGES`` that are ROS-free."""
 
 

@@ -57,6 +57,8 @@ def command(args: argparse.Namespace) -> int:
         "stop_reason": result.stop_reason,
         "failed": list(result.failed),
         "stop_s": dict(result.stop_s),
+        "deactivated_s": dict(result.deactivated_s),
+        "lifecycle_note": result.lifecycle_note,
         "cpu_s": dict(result.cpu_s),
         "cpu_samples": [[t, dict(c)] for t, c in result.cpu_samples],
         "paths": dict(result.paths),

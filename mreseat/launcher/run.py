@@ -63,6 +63,7 @@ from mreseat.launcher.description import (
     LaunchDescription,
     NodeAction,
 )
+from mreseat.launcher.lifecycle_plan import AUTOSTART_OFF, MANAGED_EXECUTABLES, ManagedNode
 from mreseat.runtime.parent_watch import PARENT_PID_ENV, child_preexec
 from mreseat.runtime.path_report import (
     PATH_REPORT_DIR_ENV,
@@ -133,6 +134,11 @@ class LaunchResult:
     """Seconds from the start of the stop to each process's exit as the launcher saw it
     (multi-process mode; polled every 5 ms), in stop order; processes that exited before
     the stop are not listed."""
+    deactivated_s: Mapping[str, float] = field(default_factory=dict)
+    """Seconds from the start of the stop to each managed node's answer to its
+    ``deactivate`` (multi-process mode), in stop order: the controller, then the driver."""
+    lifecycle_note: str = ""
+    """Why the stop's deactivation was cut short and signals followed at once ('' if not)."""
 
 
 _TICK_S = 1.0 / os.sysconf("SC_CLK_TCK")
@@ -353,9 +359,16 @@ def run_launch(
 
 def _start_command(action: NodeAction | ExecutableAction, tmp: Path) -> list[str]:
     if isinstance(action, NodeAction):
+        managed = list(AUTOSTART_OFF) if _managed(action) else []
         return [sys.executable, "-m", _module(action), *action.args,
-                *action.ros_arguments(_params_files(action, tmp))]
+                *action.ros_arguments(_params_files(action, tmp)), *managed]
     return list(action.cmd)
+
+
+def _managed(action: NodeAction | ExecutableAction) -> bool:
+    """A lifecycle node the launcher drives (:mod:`mreseat.launcher.lifecycle_plan`)."""
+    return isinstance(action, NodeAction) and action.package == PACKAGE_NAME and (
+        action.executable in MANAGED_EXECUTABLES)
 
 
 def _run_multi(
@@ -374,6 +387,9 @@ def _run_multi(
     reports = tmp / "paths"
     node_env = {**os.environ, PATH_REPORT_DIR_ENV: str(reports)}
     stop_s: dict[str, float] = {}
+    managed: list[ManagedNode] = []
+    lifecycle: Any = None  # LifecycleDriver (rclpy, imported only for managed nodes)
+    lifecycle_failed: list[str] = []
     try:
         for action in description.actions:
             key = action.name
@@ -381,6 +397,9 @@ def _run_multi(
                 key += "_"
             procs[key] = _popen(_start_command(action, tmp), action.output, node_env,
                                 stdout_to_stderr)
+            if isinstance(action, NodeAction) and _managed(action):
+                managed.append(ManagedNode(key, action.executable,
+                                           ManagedNode.full_name(action.namespace, action.name)))
             if action.on_exit_shutdown:
                 shutdown_on.add(key)
             stage = _stage_of(action)
@@ -388,7 +407,17 @@ def _run_multi(
             order = names.index(action.executable) if isinstance(action, NodeAction) and (
                 action.executable in names) else 0
             stages[stage].append((order, key))
+        if managed:  # after every fork: rclpy's threads start here
+            from mreseat.launcher.lifecycle_client import LifecycleDriver
+
+            lifecycle = LifecycleDriver(managed, _say)
         while not _Stop.reason:
+            if lifecycle is not None and lifecycle.starting and (problem := lifecycle.poll()):
+                reason = problem
+                lifecycle_failed = [n.key for n in managed
+                                    if n.fqn in problem and procs[n.key].poll() is None]
+                _say(f"ERROR: {reason}; stopping the graph")
+                break
             finished = [k for k in shutdown_on if procs[k].poll() is not None]
             if finished:
                 reason = f"{finished[0]} exited with {_exit_text(procs[finished[0]].returncode)}"
@@ -417,21 +446,33 @@ def _run_multi(
                         cpu[key] = used
                 samples.append((time.monotonic() - start, dict(cpu)))
                 next_sample = time.monotonic() + 0.25
-            _pause(_POLL_S)
+            _pause(0.002 if lifecycle is not None and lifecycle.starting else _POLL_S)
     finally:
         reason = reason or _Stop.reason or "error in the launcher"
         ordered = [[k for _, k in sorted(stage)] for stage in stages]
-        stop_s = _stop_processes(procs, grace_s, ordered,
-                                 (min(grace_s, ACTUATION_GRACE_S),), (ACTUATION_HOLD_S,))
+        stop_t0 = time.monotonic()
+        try:
+            if lifecycle is not None:  # the actuation path to 0 A first, then the signals
+                lifecycle.deactivate_actuation(lambda k: procs[k].poll() is None, stop_t0)
+            stop_s = _stop_processes(procs, grace_s, ordered,
+                                     (min(grace_s, ACTUATION_GRACE_S),), (ACTUATION_HOLD_S,))
+        finally:
+            if lifecycle is not None:
+                lifecycle.close()
     codes = {k: int(p.returncode) if p.returncode is not None else -9 for k, p in procs.items()}
     # A process stopped by our SIGINT that exits -2 (no handler) counts as a clean stop.
     bad = {k: c for k, c in codes.items() if c not in (0, -signal.SIGINT)}
-    # failed: exited non-zero on its own, not when the launcher stopped it
-    failed = [k for k in bad if k not in stop_s]
+    # failed: exited non-zero on its own, not when the launcher stopped it; or refused a
+    # lifecycle transition
+    failed = [k for k in bad if k not in stop_s] + [
+        k for k in lifecycle_failed if k not in bad]
     paths = merge_paths(read_path_reports(reports).values()) if reports.is_dir() else {}
     return LaunchResult(
-        1 if (bad or timed_out) else 0, codes, timed_out, cpu, tuple(samples), paths,
-        reason, tuple(failed), dict(sorted(stop_s.items(), key=lambda item: item[1])),
+        1 if (bad or timed_out or lifecycle_failed) else 0, codes, timed_out, cpu,
+        tuple(samples), paths, reason, tuple(failed),
+        dict(sorted(stop_s.items(), key=lambda item: item[1])),
+        dict(lifecycle.deactivated_s) if lifecycle is not None else {},
+        lifecycle.stop_note if lifecycle is not None else "",
     )
 
 

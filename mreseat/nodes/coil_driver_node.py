@@ -83,7 +83,7 @@ from mreseat.actuation.command_watchdog import (
     CommandWatchdog,
 )
 from mreseat.actuation.zero_ramp import ZeroRamp
-from mreseat.runtime.graph_node import GraphNode
+from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
 from mreseat_core.errors import MessageError, ParameterError
@@ -177,12 +177,22 @@ def fail_safe_slew_a_per_s(params: CoilDriverNodeParameters) -> float:
     return math.inf if params.model == "ideal" else float(params.slew_rate_a_per_s)
 
 
-class CoilDriverNode(GraphNode):
+class CoilDriverNode(ManagedGraphNode):
     """Applies the coil model to each valid command and publishes the measured current;
-    ramps to 0 A on a watchdog trip and on every stop (module docstring)."""
+    ramps to 0 A on a watchdog trip, on deactivate and on every stop (module docstring)."""
+
+    _stopping = False
+    _realtime = False
+    activations = 0
+    """Activations so far (a re-activation starts from 0 A with a fresh watchdog)."""
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__("coil_driver", **kwargs)
+        super().__init__("coil_driver", **kwargs)  # autostart: configure + activate
+
+    # -- lifecycle -------------------------------------------------------------------------
+    def configure_node(self) -> None:
+        """Parameters, coil model, watchdog, ramp, topics and (real time) the timers,
+        stopped until :meth:`activate_node`."""
         self.params = declare_parameters(self, CoilDriverNodeParameters)
         self.coil = build_coil(self.params)
         self.coil.reset()
@@ -193,7 +203,7 @@ class CoilDriverNode(GraphNode):
         self.updates = 0
         self.held_commands = 0
         self.ignored_commands = 0
-        """Commands received after :meth:`enter_fail_safe` (not obeyed)."""
+        """Commands received while not active (not obeyed)."""
         self.published_a = 0.0
         """The last measured current published [A]."""
         self.fail_safe_reason = ""
@@ -221,6 +231,8 @@ class CoilDriverNode(GraphNode):
             # fires command_timeout_s after the last valid command (reset by each one)
             self._deadline_timer = self.create_timer(self.params.command_timeout_s,
                                                      self._on_deadline, clock=wall)
+            self._tick_timer.cancel()  # started by activate_node
+            self._deadline_timer.cancel()
         self.start_diagnostics(self.params.diagnostics_period_s)
         # also warms rclpy's logger up: its first call took 25-140 ms here (later ones 1-4 ms)
         self.get_logger().info(
@@ -229,6 +241,26 @@ class CoilDriverNode(GraphNode):
             f"to 0 A at {self.ramp.slew_rate_a_per_s:g} A/s"
             + (f"; watchdog command_timeout_s={self.params.command_timeout_s:g}"
                if self._realtime else "; no watchdog (lock-step)"))
+
+    def activate_node(self) -> None:
+        """Follow commands; a re-activation (after a deactivate) starts from the coil's
+        present current (0 A once the ramp is done) with the command reset to 0 A."""
+        if self.activations:
+            self.coil.reset(self.ramp.current_a if self.ramp.active else 0.0)
+            self.ramp.active = False
+            self.watchdog = CommandWatchdog(self.params.command_timeout_s,
+                                            self.params.max_current_a)
+            self._stopping = False
+            self._zero_published_s = None
+            self._fresh = False
+        self.activations += 1
+        if self._tick_timer is not None and self._deadline_timer is not None:
+            self._tick_timer.reset()
+            self._deadline_timer.reset()
+
+    def deactivate_node(self, reason: str) -> None:
+        """The fail-safe: :meth:`enter_fail_safe`'s ramp to 0 A (module docstring)."""
+        self._ramp_to_zero(reason)
 
     # -- publishing ------------------------------------------------------------------------
     def _publish(self, current_a: float) -> None:
@@ -274,9 +306,9 @@ class CoilDriverNode(GraphNode):
     # -- commands --------------------------------------------------------------------------
     def _on_command(self, data: bytes) -> None:
         now_s = _monotonic()
-        if self._stopping:
+        if not self.active:
             self.ignored_commands += 1
-            if not self._realtime:
+            if self._stopping and not self._realtime:
                 self._update()  # lock-step: one reply per command, the ramp's (0 A) current
             return
         try:
@@ -320,6 +352,8 @@ class CoilDriverNode(GraphNode):
 
     # -- the watchdog (real time) ------------------------------------------------------------
     def _on_tick(self) -> None:
+        if not (self.active or self._stopping):
+            return  # inactive, never activated: nothing is published
         now_s = _monotonic()
         tripped = not self._stopping and self.watchdog.check(now_s)
         if tripped:
@@ -367,8 +401,10 @@ class CoilDriverNode(GraphNode):
         self.defer(self.publish_diagnostics)
 
     # -- fail-safe: 0 A on every stop ------------------------------------------------------
-    def enter_fail_safe(self, reason: str) -> None:
-        """Ignore commands from now on and ramp the coil to 0 A (module docstring)."""
+    def _ramp_to_zero(self, reason: str) -> None:
+        """Ignore commands from now on and ramp the coil to 0 A (module docstring); called by
+        the ``deactivate`` transition, which every stop takes
+        (:meth:`~mreseat.runtime.managed_node.ManagedGraphNode.enter_fail_safe`)."""
         if self._stopping:
             return
         self._stopping = True
@@ -402,7 +438,10 @@ class CoilDriverNode(GraphNode):
 
     def fail_safe_reached(self) -> bool:
         """True once 0 A has been published and acknowledged by every reliable reader (or
-        :data:`FAIL_SAFE_ACK_WAIT_S` passed since)."""
+        :data:`FAIL_SAFE_ACK_WAIT_S` passed since); at once for a driver that was never
+        activated (it published nothing)."""
+        if not self._stopping and not self.active:
+            return True
         if not (self._stopping and self.ramp.done) or self._zero_published_s is None:
             return False
         if self._pending_logs:

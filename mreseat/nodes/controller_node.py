@@ -65,7 +65,7 @@ from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
 from mreseat.actuation.stale_input import StaleInput, check_period_s
-from mreseat.runtime.graph_node import GraphNode
+from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
 from mreseat_core.errors import MessageError, ParameterError
@@ -175,11 +175,21 @@ def build_controller(params: ControllerNodeParameters) -> Controller:
     return make_controller(params.controller, **params.option_mapping())
 
 
-class ControllerNode(GraphNode):
-    """Publishes one clamped current command per received suspension state."""
+class ControllerNode(ManagedGraphNode):
+    """Publishes one clamped current command per received suspension state while active."""
+
+    _commanding = False
+    """True while active: states are answered (module docstring)."""
+    _stopped = False
+    """True from a deactivate (the 0 A commands of the fail-safe) to the next activate."""
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__("controller", **kwargs)
+        super().__init__("controller", **kwargs)  # autostart: configure + activate
+
+    # -- lifecycle -------------------------------------------------------------------------
+    def configure_node(self) -> None:
+        """Parameters, the controller (prewarmed), the topics and timers; no state is
+        answered until :meth:`activate_node`."""
         self.params = declare_parameters(self, ControllerNodeParameters)
         self.controller = build_controller(self.params)
         self.controller.reset()
@@ -203,8 +213,8 @@ class ControllerNode(GraphNode):
         """0 A commands published on a stale-input trip."""
         self.fail_safe_commands = 0
         """0 A commands published since :meth:`enter_fail_safe`."""
-        self._commanding = True
-        """False from :meth:`enter_fail_safe` on: no state is answered any more."""
+        self._commanding = False
+        self._stopped = False
         self._fail_safe_reason = ""
         self._fail_safe_last_s = 0.0
         self._pub = self.create_publisher(
@@ -227,6 +237,22 @@ class ControllerNode(GraphNode):
                               clock=self._steady)
         self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         self.start_diagnostics(self.params.diagnostics_period_s)
+
+    def activate_node(self) -> None:
+        """Answer states from now on; a re-activation (after a deactivate) starts the
+        controller and the stale-input watchdog afresh, as at the start of a run."""
+        if self._stopped:
+            self.controller.reset()
+            self.fail_safe_commands = 0
+            self._fail_safe_timer.cancel()
+            if self._stale is not None:
+                self._stale = StaleInput(self.params.state_timeout_s)
+            self._stopped = False
+        self._commanding = True
+
+    def deactivate_node(self, reason: str) -> None:
+        """The fail-safe: 0 A commanded, no state answered any more (:meth:`_command_zero`)."""
+        self._command_zero(reason)
 
     def _on_state(self, data: bytes) -> None:
         if not self._commanding:
@@ -282,11 +308,14 @@ class ControllerNode(GraphNode):
         )
 
     # -- fail-safe: 0 A on every stop ------------------------------------------------------
-    def enter_fail_safe(self, reason: str) -> None:
-        """Stop commanding; publish 0 A :data:`FAIL_SAFE_COMMANDS` times, a period apart."""
-        if not self._commanding:
+    def _command_zero(self, reason: str) -> None:
+        """Stop commanding; publish 0 A :data:`FAIL_SAFE_COMMANDS` times, a period apart
+        (the ``deactivate`` transition, which every stop takes:
+        :meth:`~mreseat.runtime.managed_node.ManagedGraphNode.enter_fail_safe`)."""
+        if self._stopped:
             return
         self._commanding = False
+        self._stopped = True
         self._fail_safe_reason = reason
         self._send_fail_safe()  # first: a log call can take milliseconds
         if self.fail_safe_commands < FAIL_SAFE_COMMANDS:
@@ -306,7 +335,10 @@ class ControllerNode(GraphNode):
 
     def fail_safe_reached(self) -> bool:
         """True once every 0 A command of the stop is sent and acknowledged by the reliable
-        readers (or :data:`FAIL_SAFE_ACK_WAIT_S` passed since the last one)."""
+        readers (or :data:`FAIL_SAFE_ACK_WAIT_S` passed since the last one); at once for a
+        controller that was never activated (it commanded nothing)."""
+        if not self._stopped and not self._commanding:
+            return True
         if self.fail_safe_commands < FAIL_SAFE_COMMANDS:
             return False
         if _monotonic() - self._fail_safe_last_s >= FAIL_SAFE_ACK_WAIT_S:
@@ -326,7 +358,7 @@ class ControllerNode(GraphNode):
         elif stale is not None and stale.trips:
             level, message = "warn", (f"{stale.trips} stale-input trips on "
                                       f"{self._state_sub.topic_name}")
-        if not self._commanding:
+        if self._stopped:
             message = "; ".join(m for m in (f"fail-safe: 0 A ({self._fail_safe_reason})",
                                             message) if m)
         return level, message

@@ -68,10 +68,10 @@ from trajectory_msgs.msg import JointTrajectory
 
 from mreseat.plant_loop.loop import PlantLoop
 from mreseat.plant_loop.silence import FAULT_TIMEOUT_S, SILENCE_PERIODS
-from mreseat.runtime.graph_node import GraphNode
+from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
-from mreseat_core.errors import MessageError, ParameterError
+from mreseat_core.errors import ConfigError, MessageError, ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
 from mreseat_core.strict_json import strict_json
 from mreseat_msgs_py.conversions import (
@@ -275,13 +275,22 @@ def state_cdr_from_outputs(outputs: StepOutputs, stamp_ns: int,
         outputs.head_accel_m_per_s2, outputs.coil_current_a)
 
 
-class PlantNode(GraphNode):
+class PlantNode(ManagedGraphNode):
     """Steps the plant per floor sample and measured current (see the module docstring)."""
 
     linger_s = 1.0  # keep the state writer alive after the run for a lagging recorder
+    _busy = False
+    _stepping = False
+    """True while active: the run starts and steps (floor samples are buffered meanwhile)."""
+    _pacing_thread: threading.Thread | None = None
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__("plant", **kwargs)
+        super().__init__("plant", **kwargs)  # autostart: configure + activate
+
+    # ------------------------------------------------------------------ lifecycle
+    def configure_node(self) -> None:
+        """Parameters, the stepper (and its prewarmed levels), the loop, the topics; the
+        run starts only once active (and the graph is connected)."""
         self.params = p = declare_parameters(self, PlantNodeParameters)
         realtime = p.time_mode == "realtime"
         self._busy = realtime and p.realtime_pacing == "busy"
@@ -334,12 +343,34 @@ class PlantNode(GraphNode):
         self._lock = threading.RLock()
         self.start_diagnostics(p.diagnostics_period_s)
 
+    def activate_node(self) -> None:
+        """Start the run once the graph is connected; a run that was stopped by a deactivate
+        cannot resume (its states and replies are gone): refused."""
+        if self.loop.started:
+            msg = (f"the run was stopped at step {self.loop.k_next} (deactivated or ended); "
+                   "a new run needs a new plant node")
+            raise ConfigError(msg)
+        self._stepping = True
+
+    def deactivate_node(self, reason: str) -> None:
+        """Stop stepping cleanly: no new step, the pacing stops (the thread ends at its next
+        deadline); floor samples are still buffered. The run is not finished (no error)."""
+        with self._lock:
+            self._stepping = False
+            self._stop_pacing.set()
+            if self._tick_timer is not None:
+                self._tick_timer.cancel()
+        if self.loop.started and not self.loop.finished:
+            self.get_logger().info(f"stepping stopped at step {self.loop.k_next} ({reason})")
+
     # ------------------------------------------------------------------ inputs
     def _on_floor(self, data: bytes) -> None:
         # streamed ahead: in a busy-loop process parsed in the loop's idle window
         self.defer(lambda: self._on_floor_now(data))
 
     def _on_floor_now(self, data: bytes) -> None:
+        if not self.configured:
+            return  # cleaned up meanwhile (a deferred job)
         with self._lock:
             loop = self.loop
             loop.floor.arrived()
@@ -353,9 +384,12 @@ class PlantNode(GraphNode):
             else:
                 loop.floor.add(chunk.stamp_ns, chunk.displacement_m, chunk.velocity_m_per_s,
                                chunk.accel_m_per_s2, loop.k_next)
-            loop.step_if_ready()
+            if self._stepping:
+                loop.step_if_ready()
 
     def _on_current(self, data: bytes) -> None:
+        if not self._stepping:
+            return  # inactive: no step (lock-step: a reply is what takes the next step)
         with self._lock:
             try:
                 value = current_from_cdr(data)
@@ -389,6 +423,8 @@ class PlantNode(GraphNode):
         return 0 in self.loop.floor
 
     def _on_watchdog(self) -> None:
+        if not self._stepping:
+            return
         with self._lock:
             if self.loop.watchdog(self._connected):
                 self._start()
@@ -433,6 +469,8 @@ class PlantNode(GraphNode):
             if delay > 0.0:
                 time.sleep(delay)
             with self._lock:
+                if not self._stepping:
+                    break
                 self._on_tick()
             k = max(k + 1, loop.k_next)
 
@@ -445,7 +483,7 @@ class PlantNode(GraphNode):
 
     def poll(self) -> None:
         """Busy pacing: once the next step's deadline has passed, take the due steps."""
-        if time.monotonic() < self._pacer.next_tick_s:
+        if not self._stepping or time.monotonic() < self._pacer.next_tick_s:
             return
         loop = self.loop
         if not loop.started or loop.finished:
@@ -483,6 +521,9 @@ class PlantNode(GraphNode):
 
     def close(self) -> None:
         """Stop the pacing thread (on shutdown before the run ended)."""
+        self._stepping = False
+        if not self.configured:
+            return
         self._stop_pacing.set()
         if self._pacing_thread is not None:
             self._pacing_thread.join(timeout=1.0)
@@ -491,7 +532,7 @@ class PlantNode(GraphNode):
     def failed(self) -> str:
         """Why the run failed (``""`` if it did not): the single-process launcher's exit
         code."""
-        return self.loop.error
+        return self.loop.error if self.configured else ""
 
     def summary(self, last: int | None = None) -> dict[str, float | int | str]:
         """Counters of the run (also the ``/diagnostics`` values, over the ``last`` samples)."""
@@ -520,7 +561,7 @@ def main(args: Sequence[str] | None = None) -> int:
         return node
 
     code = run_node(factory, args)
-    if code == 0 and holder and holder[0].loop.error:
+    if code == 0 and holder and holder[0].failed:
         return 1
     return code
 

@@ -119,6 +119,10 @@ def declare_parameters(node: Node, cls: type[D], prefix: str = "") -> D:
     ------
     ParameterError
         From the dataclass validation, or when a value is outside a declared range.
+
+    A parameter the node has declared already (a managed node configured a second time,
+    after a cleanup or a failed configure) is read, not declared again: read-only
+    parameters keep the value they were given at start-up.
     """
     hints = get_type_hints(cls)
     # the values of ROS parameters: float, int, bool, str or tuples of them
@@ -131,7 +135,10 @@ def declare_parameters(node: Node, cls: type[D], prefix: str = "") -> D:
         default = field.default
         descriptor = _descriptor(name, field, hint)
         try:
-            if isinstance(default, tuple) and not default:
+            if node.has_parameter(name):  # a managed node configured again: same value
+                value = node.get_parameter(name).value
+                value = [] if value is None and isinstance(default, tuple) else value
+            elif isinstance(default, tuple) and not default:
                 array_type = _ARRAY_TYPES[hint]
                 value = node.declare_parameter(name, array_type, descriptor).value
                 value = [] if value is None else value

@@ -158,18 +158,21 @@ def spin_nodes(
     gc.collect()
     gc.freeze()
     start_s = time.monotonic()
-    busy = [n for n in nodes if n.wants_busy_loop()]
     idle_jobs: IdleJobs = deque()
-    if busy and thread_is_fifo():
-        busy[0].get_logger().warning(
-            "busy loop in a SCHED_FIFO thread (thread_priority of a node in this process): "
-            "it never sleeps and can starve the process's DDS threads; use a default "
-            "priority with realtime_pacing: busy"
-        )
+    warned_fifo = False
     reason = ""
     closed: list[GraphNode] = []
     try:
         while not (reason := _stop_reason(stop_nodes, start_s, timeout_s, should_stop, parent)):
+            # asked every round: a managed node configured while spinning may want it now
+            busy = [n for n in nodes if n.wants_busy_loop()]
+            if busy and not warned_fifo and thread_is_fifo():
+                warned_fifo = True
+                busy[0].get_logger().warning(
+                    "busy loop in a SCHED_FIFO thread (thread_priority of a node in this "
+                    "process): it never sleeps and can starve the process's DDS threads; use "
+                    "a default priority with realtime_pacing: busy"
+                )
             pending = next((n.done for n in stop_nodes if not n.done.done()), None)
             if busy and not all(n.done.done() for n in busy):
                 _spin_busy(executor, nodes, busy, idle_jobs, STOP_POLL_S)
