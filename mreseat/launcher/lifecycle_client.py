@@ -92,6 +92,8 @@ class LifecycleDriver:
             for node, transition in sent:
                 self._say(f"lifecycle: {transition} {node.fqn} at {now - startup.start_s:.3f} s")
         self._send(sent)
+        if not self._pending:
+            return startup.error
         self._executor.spin_once(timeout_sec=0.0)
         for key, (node, future) in list(self._pending.items()):
             if not future.done():
@@ -124,6 +126,9 @@ class LifecycleDriver:
             while (any(not f.done() for _, f in futures.values())
                    and time.monotonic() < deadline):
                 self._executor.spin_once(timeout_sec=0.001)
+            if _DEBUG:
+                self._say(f"lifecycle: deactivate {[n.fqn for n in stage]} answered "
+                          f"{1e3 * (time.monotonic() - t0_s):.1f} ms after the stop began")
             for key, (node, future) in futures.items():
                 response = future.result() if future.done() else None
                 if response is not None and response.success:
@@ -137,10 +142,10 @@ class LifecycleDriver:
 
     def close(self) -> None:
         """Destroy the client node and shut its context down."""
-        import rclpy
+        from rclpy.utilities import try_shutdown
 
         with contextlib.suppress(Exception):
             self._executor.shutdown(timeout_sec=0.1)
             self._node.destroy_node()
         with contextlib.suppress(Exception):
-            rclpy.try_shutdown(context=self._context)
+            try_shutdown(context=self._context)

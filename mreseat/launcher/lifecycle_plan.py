@@ -120,8 +120,10 @@ class Startup:
     done: bool = False
 
     def __post_init__(self) -> None:
-        self.stages = [("configure", list(self.nodes))] + [
-            ("activate", group) for exe in ACTIVATE_ORDER
+        configure: TransitionName = "configure"
+        activate: TransitionName = "activate"
+        self.stages = [(configure, list(self.nodes))] + [
+            (activate, group) for exe in ACTIVATE_ORDER
             if (group := [n for n in self.nodes if n.executable == exe])]
         self.stage_start_s = self.start_s
         self.unsent = list(self.nodes)

@@ -107,6 +107,9 @@ _STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 _POLL_S = 0.02
 """The launcher checks its processes this often [s] while the graph runs."""
 
+_LIFECYCLE_POLL_S = 0.005
+"""... and this often [s] while it brings its managed nodes up (their services, answers)."""
+
 
 @dataclass(frozen=True, slots=True)
 class LaunchResult:
@@ -446,7 +449,7 @@ def _run_multi(
                         cpu[key] = used
                 samples.append((time.monotonic() - start, dict(cpu)))
                 next_sample = time.monotonic() + 0.25
-            _pause(0.002 if lifecycle is not None and lifecycle.starting else _POLL_S)
+            _pause(_LIFECYCLE_POLL_S if lifecycle is not None and lifecycle.starting else _POLL_S)
     finally:
         reason = reason or _Stop.reason or "error in the launcher"
         ordered = [[k for _, k in sorted(stage)] for stage in stages]

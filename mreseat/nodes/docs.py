@@ -71,6 +71,10 @@ def all_tables() -> str:
 
     parts += ["\n### Scheduling parameters of every node\n\n",
               parameter_table(SchedulingParameters)]
+    from mreseat.runtime.managed_node import LifecycleParameters
+
+    parts += ["\n### Lifecycle parameters of `plant`, `controller` and `coil_driver`\n\n",
+              parameter_table(LifecycleParameters)]
     return "".join(parts)
 
 

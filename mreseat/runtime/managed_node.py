@@ -80,7 +80,7 @@ class LifecycleParameters:
     )
 
 
-class ManagedGraphNode(LifecycleNodeMixin, GraphNode):  # type: ignore[misc]
+class ManagedGraphNode(LifecycleNodeMixin, GraphNode):
     """A :class:`GraphNode` with the lifecycle state machine (module docstring).
 
     Subclasses implement :meth:`configure_node`, :meth:`activate_node`,
