@@ -22,29 +22,18 @@ remapped), and this process commands it at 1 kHz and listens to its measured cur
    max; target max <= 50 ms (issue 11's Ctrl-C target for the whole graph). And the last
    current each published is 0 A (target: all).
 
-3. **Ctrl-C -> 0 A, the whole graph**, ``--launch-stops`` launches (default 3) of
-   ``mreseat launch scenario.launch.yaml time_mode:=realtime coil_model:=lag
-   controller:=passive`` (``--current-a`` commanded all the time, topics remapped), each
-   SIGINTed (the launcher alone, as a terminal's Ctrl-C) once the current has settled: the
-   launcher deactivates the controller, then the coil driver through their lifecycle
-   services, then signals the processes (``mreseat.launcher.lifecycle_plan``). The time from
-   the SIGINT to the first 0 A the driver *published* (its DDS source timestamp), p50 / max,
-   target max <= 50 ms (issue 11); and the launcher's own ``deactivated_s`` (the controller's
-   and the driver's answers to ``deactivate``, from the start of its stop), max.
-
 The steal time during each part is printed too (``bench.machine``). Each driver process has
 its own random ROS_DOMAIN_ID on localhost and its own session, and gets SIGINT, SIGTERM,
 then SIGKILL at the end. Exit status 1 when a target is missed. ``--json`` prints the rows
 (value, target, pass) as one JSON list.
 
-    .venv/bin/python bench/bench_failsafe.py [--n 100] [--stops 10] [--launch-stops 3] [--json]
+    .venv/bin/python bench/bench_failsafe.py [--n 100] [--stops 10] [--json]
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import math
 import os
 import random
@@ -80,7 +69,7 @@ def _driver(domain: int, model: str) -> subprocess.Popen[bytes]:
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def _stop(proc: subprocess.Popen[Any]) -> None:
+def _stop(proc: subprocess.Popen[bytes]) -> None:
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
         if proc.poll() is not None:
             break
@@ -253,63 +242,11 @@ def _sigint_stops(stops: int, current_a: float) -> dict[str, Any]:
     return {"times": times, "last_zero": last_zero, "steal": steal_share(before, cpu_times())}
 
 
-def _launch_stops(stops: int, current_a: float) -> dict[str, Any]:
-    """``stops`` real-time graphs SIGINTed at ``current_a``: signal -> first 0 A published [s],
-    and the launcher's deactivation answers [s]."""
-    times: list[float] = []
-    deactivated: list[float] = []
-    notes: list[str] = []
-    before = cpu_times()
-    for _ in range(stops):
-        domain = random.SystemRandom().randint(1, 200)
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain),
-                   ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-        env.pop("ROS_LOCALHOST_ONLY", None)
-        cmd = [sys.executable, "-m", "mreseat", "launch",
-               str(ROOT / "ros_ws" / "src" / "mreseat" / "launch" / "scenario.launch.yaml"),
-               "time_mode:=realtime", "coil_model:=lag", "controller:=passive",
-               f"controller_options:={{current_a: {current_a}}}", "duration_s:=600",
-               "record:=false", f"coil_command_topic:={CMD_TOPIC}",
-               f"coil_current_topic:={CUR_TOPIC}", "--json", "--timeout-s", "300"]
-        launcher = subprocess.Popen(cmd, env=env, cwd=ROOT, start_new_session=True, text=True,
-                                    stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
-        probe = Probe(domain)
-        try:
-            def settled(probe: Probe = probe) -> bool:
-                recent = probe.currents[-300:]
-                return len(recent) == 300 and min(c for _, c in recent) > 0.9 * current_a
-
-            if not probe.spin_until(settled, 240.0):
-                msg = "the graph did not reach its current within 240 s"
-                raise RuntimeError(msg)
-            probe.spin(0.3)
-            start = len(probe.currents)
-            t_sig_ns = time.time_ns()
-            launcher.send_signal(signal.SIGINT)
-            probe.spin(0.5)
-            zeros = [probe.sources_ns[i] for i in range(start, len(probe.currents))
-                     if probe.currents[i][1] == 0.0]
-            if zeros:
-                times.append(1e-9 * (zeros[0] - t_sig_ns))
-            out, _ = launcher.communicate(timeout=60)
-            summary = json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
-            deactivated.extend(summary.get("deactivated_s", {}).values())
-            if summary.get("lifecycle_note"):
-                notes.append(summary["lifecycle_note"])
-        finally:
-            probe.close()
-            _stop(launcher)
-    return {"times": times, "deactivated": deactivated, "notes": notes,
-            "steal": steal_share(before, cpu_times())}
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--n", type=int, default=100, help="command losses per coil model")
     parser.add_argument("--stops", type=int, default=10, help="SIGINT stops of the driver")
-    parser.add_argument("--launch-stops", type=int, default=3,
-                        help="Ctrl-C stops of a whole real-time graph (mreseat launch)")
     parser.add_argument("--current-a", type=float, default=1.0)
     parser.add_argument("--on-s", type=float, default=0.15)
     parser.add_argument("--json", action="store_true")
@@ -350,21 +287,6 @@ def main(argv: list[str] | None = None) -> int:
         if times:
             row(f"{label}: p50", 1e3 * _quantile(times, 0.5), "ms", "-", None)
             row(f"{label}: max", 1e3 * max(times), "ms", "<= 50", max(times) <= 0.05)
-        row(f"{label}: steal time", 100 * result["steal"], "%", "-", None)
-    if args.launch_stops > 0:
-        result = _launch_stops(args.launch_stops, args.current_a)
-        times = result["times"]
-        label = f"launch Ctrl-C -> 0 A published, lag coil from {args.current_a:g} A"
-        row(f"{label}: stops reaching 0 A", len(times), "stops", f"{args.launch_stops}",
-            len(times) == args.launch_stops)
-        if times:
-            row(f"{label}: p50", 1e3 * _quantile(times, 0.5), "ms", "-", None)
-            row(f"{label}: max", 1e3 * max(times), "ms", "<= 50", max(times) <= 0.05)
-        if result["deactivated"]:
-            row(f"{label}: launcher's deactivate answered (controller, driver), max",
-                1e3 * max(result["deactivated"]), "ms", "-", None)
-        row(f"{label}: stops that fell back to signals", len(result["notes"]), "stops", "0",
-            not result["notes"])
         row(f"{label}: steal time", 100 * result["steal"], "%", "-", None)
     row("load average (1 min) at the end: other work on this machine", os.getloadavg()[0],
         "procs", "-", None)

@@ -22,11 +22,16 @@ listens to what the node publishes:
   summary's ``deactivated_s`` come before every process's exit), and the driver publishes a
   0 A measured current within 50 ms of the SIGINT (issue 11's target), timed by the DDS
   source timestamp an independent listener receives with it (both ends on the host's
-  CLOCK_REALTIME; the listener's own queueing of 1 kHz messages is not in it).
+  CLOCK_REALTIME; the listener's own queueing of 1 kHz messages is not in it);
+- the same launch with the controller SIGSTOPped before the Ctrl-C: its deactivate is not
+  answered, the launcher says so (``lifecycle_note``) and signals at once; the driver's own
+  SIGINT fail-safe brings the coil to 0 A within the deactivate's 25 ms timeout plus the
+  signal path.
 """
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import math
@@ -37,6 +42,7 @@ import sys
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -190,15 +196,17 @@ def _ramp_time_s(current_a: float) -> float:
 
 def test_driver_inactive_is_silent_active_follows_deactivate_ramps_to_0a(
         env: dict[str, str], manager: Manager) -> None:
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
     from std_msgs.msg import Float64
+
+    from mreseat_msgs_py.qos import qos_profile
+    from mreseat_msgs_py.topics import COIL_CURRENT_CMD
 
     manager.listen(currents=True)
     proc = _node(env, "coil_driver_node", "autostart:=false", "time_mode:=realtime",
                  "model:=lag")
     try:
-        pub = manager.node.create_publisher(
-            Float64, CMD_TOPIC, QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        # the contract's QoS (a reader of it is matched only by a compatible writer)
+        pub = manager.node.create_publisher(Float64, CMD_TOPIC, qos_profile(COIL_CURRENT_CMD))
 
         def command() -> None:
             pub.publish(Float64(data=2.0))
@@ -229,8 +237,11 @@ def test_driver_inactive_is_silent_active_follows_deactivate_ramps_to_0a(
         zeros = [t for t, c in after if c == 0.0]
         assert zeros, f"no 0 A after the deactivate: {after[-5:]}"
         ramp = [c for t, c in after if t <= zeros[0]]
-        # the ramp at the slew limit: never faster than S dt per period, monotone down
+        # the ramp at the slew limit, from the highest current after the request (the lag
+        # model still rises by < 1 uA per period until the driver takes the transition):
+        # never faster than S dt per period, monotone down
         values = [before[-1], *ramp]
+        values = values[values.index(max(values)):]
         steps = [a - b for a, b in itertools.pairwise(values)]
         assert all(-1e-9 <= s <= SLEW_A_PER_S * DT_S + 1e-9 for s in steps), steps
         assert len([c for c in ramp if 0.0 < c < 1.999]) >= round(
@@ -333,6 +344,22 @@ def test_a_bad_parameter_makes_configure_fail_with_its_message(
     assert message in alone.stderr
 
 
+def _wait_for_current(manager: Manager, proc: subprocess.Popen[str], current_a: float) -> None:
+    """Spin until the launched graph's measured current has stayed near ``current_a`` for
+    0.3 s (at most 120 s); fail with the launcher's output if it does not."""
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        manager.spin(0.05)
+        recent = [c for t, c in manager.currents if t > time.monotonic() - 0.3]
+        if len(recent) > 200 and min(recent) > current_a - 0.1:
+            return
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    pytest.fail(f"the graph did not reach {current_a} A (rc {proc.returncode}; last "
+                f"currents {[c for _, c in manager.currents[-5:]]})\n{err[-3000:]}")
+
+
 def test_launcher_ctrl_c_deactivates_the_actuation_path_before_signalling(
         env: dict[str, str], manager: Manager, tmp_path: Any) -> None:
     cmd = [sys.executable, "-m", "mreseat", "launch", str(LAUNCH_DIR / "scenario.launch.yaml"),
@@ -344,14 +371,7 @@ def test_launcher_ctrl_c_deactivates_the_actuation_path_before_signalling(
     proc = subprocess.Popen(cmd, env=env, cwd=ROOT, start_new_session=True, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and proc.poll() is None:
-            manager.spin(0.05)
-            recent = [c for t, c in manager.currents if t > time.monotonic() - 0.3]
-            if len(recent) > 200 and min(recent) > 1.4:
-                break
-        else:
-            pytest.fail("the graph did not reach 1.5 A")
+        _wait_for_current(manager, proc, 1.5)
         manager.spin(0.5)
         signalled = time.monotonic()
         signalled_ns = time.time_ns()  # the clock of the DDS source timestamps
@@ -362,14 +382,15 @@ def test_launcher_ctrl_c_deactivates_the_actuation_path_before_signalling(
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.communicate()
+    summary = json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
     # when the driver *published* its first 0 A (the source timestamp: this process's own
     # delay in taking 1 kHz currents off its queue is not the graph's)
     zeros = [ns for (t, c), ns in zip(manager.currents, manager.published_ns, strict=True)
              if t > signalled and c == 0.0]
-    assert zeros, "the coil never reached 0 A after Ctrl-C"
+    after = [c for t, c in manager.currents if t > signalled]
+    assert zeros, f"the coil never reached 0 A after Ctrl-C: {after[-20:]}\n{err[-3000:]}"
     to_zero_s = 1e-9 * (zeros[0] - signalled_ns)
     assert to_zero_s <= CTRL_C_TARGET_S, to_zero_s
-    summary = json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
     assert summary["returncode"] == 0, err[-3000:]
     assert summary["lifecycle_note"] == ""
     deactivated = summary["deactivated_s"]
@@ -383,3 +404,69 @@ def test_launcher_ctrl_c_deactivates_the_actuation_path_before_signalling(
     assert err.index("[controller]: fail-safe") < err.index("[coil_driver]: fail-safe")
     print(f"Ctrl-C -> 0 A measured: {1e3 * to_zero_s:.1f} ms; deactivated "
           f"{ {k: round(1e3 * v, 1) for k, v in deactivated.items()} } ms")
+
+
+def _child(launcher_pid: int, module: str) -> int | None:
+    """The pid of the launcher's child running ``module``."""
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            cmdline = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+            ppid = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        if ppid == launcher_pid and module.encode() in cmdline:
+            return int(pid)
+    return None
+
+
+def test_launcher_falls_back_to_signals_when_the_controller_does_not_answer(
+        env: dict[str, str], manager: Manager) -> None:
+    """The controller SIGSTOPped, then Ctrl-C: its deactivate times out, the signals follow at
+    once, the driver still ends on 0 A (from its SIGINT) within the timeout plus the signal
+    path; the summary says why."""
+    from mreseat.launcher.lifecycle_plan import DEACTIVATE_TIMEOUT_S
+    from mreseat.runtime.spin import STOP_POLL_S
+
+    cmd = [sys.executable, "-m", "mreseat", "launch", str(LAUNCH_DIR / "scenario.launch.yaml"),
+           "time_mode:=realtime", "coil_model:=lag", "controller:=passive",
+           "controller_options:={current_a: 1.5}", "duration_s:=600", "record:=false",
+           f"coil_command_topic:={CMD_TOPIC}", f"coil_current_topic:={CUR_TOPIC}",
+           "--json", "--timeout-s", "150"]
+    manager.listen(currents=True)
+    proc = subprocess.Popen(cmd, env=env, cwd=ROOT, start_new_session=True, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    controller: int | None = None
+    try:
+        _wait_for_current(manager, proc, 1.5)
+        controller = _child(proc.pid, "mreseat.nodes.controller_node")
+        assert controller is not None
+        os.kill(controller, signal.SIGSTOP)  # stalled: it answers no service any more
+        manager.spin(0.05)
+        signalled = time.monotonic()
+        signalled_ns = time.time_ns()
+        proc.send_signal(signal.SIGINT)
+        manager.spin(0.5)
+        out, err = proc.communicate(timeout=60)  # the stopped controller: SIGTERM, SIGKILL
+    finally:
+        if controller is not None:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(controller, signal.SIGCONT)
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    summary = json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
+    assert summary["lifecycle_note"] == (
+        f"deactivate of /controller not answered within {1e3 * DEACTIVATE_TIMEOUT_S:g} ms: "
+        "signalling at once"), summary
+    assert summary["deactivated_s"] == {}
+    assert "[coil_driver]: fail-safe (stop requested (signal SIGINT))" in err, err[-3000:]
+    zeros = [ns for (t, c), ns in zip(manager.currents, manager.published_ns, strict=True)
+             if t > signalled and c == 0.0]
+    assert zeros, "the coil never reached 0 A after Ctrl-C"
+    to_zero_s = 1e-9 * (zeros[0] - signalled_ns)
+    # the deactivate's timeout, the driver's stop check, its (lock-step) ramp published at once
+    bound_s = DEACTIVATE_TIMEOUT_S + STOP_POLL_S + DT_S + SCHED_TOLERANCE_S
+    assert to_zero_s <= bound_s, (to_zero_s, bound_s)
+    print(f"Ctrl-C with a stalled controller -> 0 A: {1e3 * to_zero_s:.1f} ms")

@@ -1,7 +1,9 @@
 """``mreseat launch``: start a node graph from a ROS 2 YAML launch file, without ros2cli.
 
 :mod:`.description` parses the launch file (no ROS import); :mod:`.run` starts the nodes as
-processes or in one process; :mod:`.demo` runs the default graph for ``mreseat demo``.
+processes or in one process; :mod:`.lifecycle_plan` (no ROS import) and
+:mod:`.lifecycle_client` drive the managed nodes' transitions; :mod:`.demo` runs the default
+graph for ``mreseat demo``.
 """
 
 from mreseat.launcher.description import (

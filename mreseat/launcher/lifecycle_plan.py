@@ -65,7 +65,7 @@ SERVICE_WAIT_S = 60.0
 """Longest wait [s] for the managed nodes' ``change_state`` services at start-up (the node
 processes import numpy, scipy and rclpy first: seconds on a loaded host)."""
 
-CONFIGURE_TIMEOUT_S = 120.0
+CONFIGURE_TIMEOUT_S = 60.0
 """Longest wait [s] for the configure of every managed node (``prewarm_levels`` and
 PSO-FNN's tables are built there)."""
 

@@ -8,9 +8,25 @@ a non-zero code (a failed node). Each node process writes the implementation pat
 took into a directory the launcher names (:mod:`mreseat.runtime.path_report`);
 :attr:`LaunchResult.paths` merges them.
 
+**Managed nodes** (the ``mreseat`` plant, coil driver and controller are lifecycle nodes,
+:mod:`mreseat.runtime.managed_node`): the launcher starts them with ``autostart:=false`` and,
+once every process is started, is their lifecycle manager
+(:mod:`mreseat.launcher.lifecycle_plan`, the rclpy client
+:mod:`mreseat.launcher.lifecycle_client`): each is configured as soon as its
+``change_state`` service appears, then the driver, the controller and the plant are
+activated in that order; a refused or unanswered transition stops the graph (status 1,
+the node in ``failed``). ``MRESEAT_LAUNCH_NO_LIFECYCLE=1`` manages nothing (the nodes
+autostart, a stop is signals alone).
+
 Stopping (Ctrl-C, SIGTERM, SIGHUP, a finished or failed node, the timeout), in stages, each
 waited for before the next (:data:`STOP_STAGES`):
 
+0. the active controller, then the active coil driver are *deactivated* through their
+   lifecycle services (the controller commands 0 A and answers no more, the driver ramps to
+   0 A), each stage at most
+   :data:`~mreseat.launcher.lifecycle_plan.DEACTIVATE_TIMEOUT_S` (25 ms): a stage refused or
+   not answered in time ends this one at once and the signals follow
+   (:attr:`LaunchResult.lifecycle_note`);
 1. the actuation path: the controller, then the coil driver get SIGINT within 1 ms of each
    other; each commands or ramps to 0 A (its fail-safe, at most
    :data:`~mreseat.runtime.spin.FAIL_SAFE_MAX_S` = 0.5 s) and exits. SIGTERM after
@@ -368,10 +384,15 @@ def _start_command(action: NodeAction | ExecutableAction, tmp: Path) -> list[str
     return list(action.cmd)
 
 
+NO_LIFECYCLE_ENV = "MRESEAT_LAUNCH_NO_LIFECYCLE"
+"""Set (non-empty) in the launcher's environment: manage no node (they autostart and are
+stopped by signals alone; for comparison and as an escape hatch)."""
+
+
 def _managed(action: NodeAction | ExecutableAction) -> bool:
     """A lifecycle node the launcher drives (:mod:`mreseat.launcher.lifecycle_plan`)."""
     return isinstance(action, NodeAction) and action.package == PACKAGE_NAME and (
-        action.executable in MANAGED_EXECUTABLES)
+        action.executable in MANAGED_EXECUTABLES) and not os.environ.get(NO_LIFECYCLE_ENV)
 
 
 def _run_multi(

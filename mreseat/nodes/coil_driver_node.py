@@ -50,8 +50,17 @@ from 2 A), at most one period more when the tick sees the silence before the dea
 does (bound: ``command_timeout_s + I / S + 2 dt``, 21 / 32 ms), plus the executor's wake-up
 delay (bench/bench_failsafe.py measures it).
 
-**Every stop ends on 0 A** (:meth:`CoilDriverNode.enter_fail_safe`, called by
-:func:`mreseat.runtime.spin.spin_nodes` on every stop: the run's end, a signal, an error).
+**Lifecycle** (a managed node, :class:`~mreseat.runtime.managed_node.ManagedGraphNode`):
+*configure* reads and validates the parameters (a bad one: FAILURE with its message) and
+builds the coil model, the watchdog, the ramp and the topics; *inactive* it publishes no
+current and obeys no command (``ignored_commands``); *activate* starts the timers (real time)
+and the following of commands, from 0 A with the command reset on a re-activation;
+*deactivate* is the ramp to 0 A below; ``autostart`` (default true) configures and activates
+at start-up.
+
+**Every stop ends on 0 A** (the ``deactivate`` transition, which every stop takes:
+:meth:`~mreseat.runtime.managed_node.ManagedGraphNode.enter_fail_safe`, called by
+:func:`mreseat.runtime.spin.spin_nodes` on the run's end, a signal, an error).
 The driver logs the reason, ignores every command from then on (``ignored_commands``) and
 ramps to 0 A the same way: in real time the first step at once and the timer publishes the
 rest; in lock-step (no timer) it publishes the ramp's measured currents itself, one per
@@ -259,7 +268,7 @@ class CoilDriverNode(ManagedGraphNode):
             self._deadline_timer.reset()
 
     def deactivate_node(self, reason: str) -> None:
-        """The fail-safe: :meth:`enter_fail_safe`'s ramp to 0 A (module docstring)."""
+        """The fail-safe: the ramp to 0 A of :meth:`_ramp_to_zero` (module docstring)."""
         self._ramp_to_zero(reason)
 
     # -- publishing ------------------------------------------------------------------------

@@ -14,11 +14,18 @@ comes first. The command is limited to
 value, is clamped / replaced by 0 A and counted). A malformed state message is counted, logged
 and skipped: the node never crashes on input.
 
+**Lifecycle** (a managed node, :class:`~mreseat.runtime.managed_node.ManagedGraphNode`):
+*configure* validates the parameters (a bad one: FAILURE with its message), builds and
+prewarms the controller and creates the topics; *inactive* it answers no state; *activate*
+answers each state (a re-activation resets the controller and the stale-input watchdog);
+*deactivate* is the stop's 0 A below; ``autostart`` (default true) configures and activates
+at start-up.
+
 **Fail-safe: 0 A** (the passive, de-energised seat; issue 11):
 
 - **Every stop** (the run's end, SIGINT/SIGTERM, the launcher's death, a timeout, an error:
-  whatever makes :func:`~mreseat.runtime.spin.spin_nodes` stop) calls
-  :meth:`ControllerNode.enter_fail_safe`: the node publishes 0 A on ``coil/current_cmd``
+  whatever makes :func:`~mreseat.runtime.spin.spin_nodes` stop) and the ``deactivate``
+  transition (which every stop takes): the node publishes 0 A on ``coil/current_cmd``
   (the same publisher and wire path as every command) :data:`FAIL_SAFE_COMMANDS` times, one
   control period apart (a sample can be lost on the way), logs the reason, and commands
   nothing else from then on. :meth:`~ControllerNode.fail_safe_reached` is True once the last

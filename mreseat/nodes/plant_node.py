@@ -46,6 +46,14 @@ Time modes (``time_mode``; the rules are :mod:`mreseat.plant_loop.loop`'s):
 
 The run ends after ``duration_s`` (or the end of the floor record) and the reply to the last
 state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the launch).
+
+**Lifecycle** (a managed node, :class:`~mreseat.runtime.managed_node.ManagedGraphNode`):
+*configure* validates the parameters (a bad one: FAILURE with its message) and builds the
+stepper (prewarmed levels), the loop and the topics; *inactive* it does not step (floor
+samples are buffered); *activate* lets the run start once the graph is connected;
+*deactivate* stops stepping cleanly (the pacing ends, the run is not failed; it cannot resume:
+a later activate is refused); ``autostart`` (default true) configures and activates at
+start-up.
 """
 
 from __future__ import annotations
