@@ -128,7 +128,13 @@ def _one_stop(current_a: float, signals_only: bool) -> tuple[float | None, dict[
         start = len(listener.currents)
         t_sig_ns = time.time_ns()
         launcher.send_signal(signal.SIGINT)
-        listener.spin(0.5)
+        # take everything queued (a loaded host delays this process, not the timestamps)
+        end = time.monotonic() + 60.0
+        seen = -1
+        while time.monotonic() < end and (launcher.poll() is None
+                                          or seen != len(listener.currents)):
+            seen = len(listener.currents)
+            listener.spin(0.3)
         zeros = [listener.sources_ns[i] for i in range(start, len(listener.currents))
                  if listener.currents[i] == 0.0]
         out, _ = launcher.communicate(timeout=60)

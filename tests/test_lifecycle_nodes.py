@@ -24,9 +24,9 @@ listens to what the node publishes:
   source timestamp an independent listener receives with it (both ends on the host's
   CLOCK_REALTIME; the listener's own queueing of 1 kHz messages is not in it);
 - the same launch with the controller SIGSTOPped before the Ctrl-C: its deactivate is not
-  answered, the launcher says so (``lifecycle_note``) and signals at once; the driver's own
-  SIGINT fail-safe brings the coil to 0 A within the deactivate's 25 ms timeout plus the
-  signal path.
+  answered, the launcher signals it at once and says so (``lifecycle_note``), then
+  deactivates the driver all the same: 0 A within the deactivate's 25 ms timeout plus the
+  driver's round trip.
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -360,6 +361,24 @@ def _wait_for_current(manager: Manager, proc: subprocess.Popen[str], current_a: 
                 f"currents {[c for _, c in manager.currents[-5:]]})\n{err[-3000:]}")
 
 
+def _stop_and_drain(manager: Manager, proc: subprocess.Popen[str]) -> tuple[str, str]:
+    """SIGINT the launcher (alone: a terminal's Ctrl-C) and spin until it has exited and
+    every queued current is taken (a loaded host delays this process, not the source
+    timestamps); returns its standard output and error."""
+    result: list[tuple[str, str]] = []
+    reader = threading.Thread(target=lambda: result.append(proc.communicate(timeout=120)))
+    proc.send_signal(signal.SIGINT)
+    reader.start()
+    end = time.monotonic() + 120.0
+    seen = -1
+    while time.monotonic() < end and (reader.is_alive() or seen != len(manager.currents)):
+        seen = len(manager.currents)
+        manager.spin(0.3)
+    reader.join(timeout=10)
+    assert result, "the launcher did not exit after its SIGINT"
+    return result[0]
+
+
 def test_launcher_ctrl_c_deactivates_the_actuation_path_before_signalling(
         env: dict[str, str], manager: Manager, tmp_path: Any) -> None:
     cmd = [sys.executable, "-m", "mreseat", "launch", str(LAUNCH_DIR / "scenario.launch.yaml"),
@@ -375,9 +394,7 @@ def test_launcher_ctrl_c_deactivates_the_actuation_path_before_signalling(
         manager.spin(0.5)
         signalled = time.monotonic()
         signalled_ns = time.time_ns()  # the clock of the DDS source timestamps
-        proc.send_signal(signal.SIGINT)  # the launcher only: a terminal's Ctrl-C
-        manager.spin(0.5)
-        out, err = proc.communicate(timeout=60)
+        out, err = _stop_and_drain(manager, proc)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
@@ -423,9 +440,9 @@ def _child(launcher_pid: int, module: str) -> int | None:
 
 def test_launcher_falls_back_to_signals_when_the_controller_does_not_answer(
         env: dict[str, str], manager: Manager) -> None:
-    """The controller SIGSTOPped, then Ctrl-C: its deactivate times out, the signals follow at
-    once, the driver still ends on 0 A (from its SIGINT) within the timeout plus the signal
-    path; the summary says why."""
+    """The controller SIGSTOPped, then Ctrl-C: its deactivate times out, it is signalled at
+    once, and the driver is deactivated all the same: 0 A within the timeout plus the
+    driver's round trip; the summary names the controller."""
     from mreseat.launcher.lifecycle_plan import DEACTIVATE_TIMEOUT_S
     from mreseat.runtime.spin import STOP_POLL_S
 
@@ -446,9 +463,7 @@ def test_launcher_falls_back_to_signals_when_the_controller_does_not_answer(
         manager.spin(0.05)
         signalled = time.monotonic()
         signalled_ns = time.time_ns()
-        proc.send_signal(signal.SIGINT)
-        manager.spin(0.5)
-        out, err = proc.communicate(timeout=60)  # the stopped controller: SIGTERM, SIGKILL
+        out, err = _stop_and_drain(manager, proc)  # the stopped controller: SIGTERM, SIGKILL
     finally:
         if controller is not None:
             with contextlib.suppress(ProcessLookupError):
@@ -459,14 +474,16 @@ def test_launcher_falls_back_to_signals_when_the_controller_does_not_answer(
     summary = json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
     assert summary["lifecycle_note"] == (
         f"deactivate of /controller not answered within {1e3 * DEACTIVATE_TIMEOUT_S:g} ms: "
-        "signalling at once"), summary
-    assert summary["deactivated_s"] == {}
-    assert "[coil_driver]: fail-safe (stop requested (signal SIGINT))" in err, err[-3000:]
+        "signalled at once"), summary
+    assert list(summary["deactivated_s"]) == ["coil_driver"]
+    assert summary["deactivated_s"]["coil_driver"] >= DEACTIVATE_TIMEOUT_S  # after the wait
+    assert "[coil_driver]: fail-safe (deactivate transition)" in err, err[-3000:]
     zeros = [ns for (t, c), ns in zip(manager.currents, manager.published_ns, strict=True)
              if t > signalled and c == 0.0]
     assert zeros, "the coil never reached 0 A after Ctrl-C"
     to_zero_s = 1e-9 * (zeros[0] - signalled_ns)
-    # the deactivate's timeout, the driver's stop check, its (lock-step) ramp published at once
+    # the controller's timeout, then the driver's deactivate round trip (its lock-step ramp
+    # is published at once; the signal path's STOP_POLL_S as its allowance)
     bound_s = DEACTIVATE_TIMEOUT_S + STOP_POLL_S + DT_S + SCHED_TOLERANCE_S
     assert to_zero_s <= bound_s, (to_zero_s, bound_s)
     print(f"Ctrl-C with a stalled controller -> 0 A: {1e3 * to_zero_s:.1f} ms")

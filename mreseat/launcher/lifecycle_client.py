@@ -5,7 +5,8 @@
 (created after every node process was started: no fork after rclpy's threads exist; no
 signal handler of rclpy's: the launcher's own stay). Start-up is polled by the launcher's
 loop (:meth:`LifecycleDriver.poll`, never blocking); the stop's deactivation blocks, each
-stage at most :data:`~mreseat.launcher.lifecycle_plan.DEACTIVATE_TIMEOUT_S`
+stage at most :data:`~mreseat.launcher.lifecycle_plan.DEACTIVATE_TIMEOUT_S`, a node that
+does not answer in time being signalled at once
 (:meth:`LifecycleDriver.deactivate_actuation`).
 """
 
@@ -62,7 +63,7 @@ class LifecycleDriver:
         self.deactivated_s: dict[str, float] = {}
         """Seconds from the start of the stop to each node's deactivate answer."""
         self.stop_note = ""
-        """Why the stop's deactivation was cut short ('' if it was not)."""
+        """The nodes whose deactivate was refused or late, signalled at once ('' if none)."""
 
     # -- requests ----------------------------------------------------------------------------
     def _ready(self, node: ManagedNode) -> bool:
@@ -113,32 +114,42 @@ class LifecycleDriver:
         return not (self.startup.done or self.startup.error)
 
     # -- the stop ----------------------------------------------------------------------------
-    def deactivate_actuation(self, alive: Callable[[str], bool], t0_s: float) -> None:
+    def deactivate_actuation(self, alive: Callable[[str], bool], t0_s: float,
+                             interrupt: Callable[[str], None]) -> None:
         """Deactivate the active controller(s), then the coil driver(s) (live processes
-        only), each stage at most :data:`DEACTIVATE_TIMEOUT_S`; a failed or late stage ends
-        it at once (:attr:`stop_note`). ``t0_s``: the stop's start (monotonic) for
-        :attr:`deactivated_s`."""
+        only), each stage at most :data:`DEACTIVATE_TIMEOUT_S`.
+
+        A node that refuses or does not answer in time is ``interrupt``-ed at once (the
+        launcher's SIGINT to its process: its own fail-safe) and named in :attr:`stop_note`;
+        the next stage still runs (the driver goes to 0 A whatever the controller does).
+        ``t0_s``: the stop's start (monotonic) for :attr:`deactivated_s`."""
         active = [n for n in self.nodes if n.key in self.startup.active and alive(n.key)]
         self._pending.clear()
+        notes: list[str] = []
         for stage in stop_stages(active):
             futures = {n.key: (n, self._request(n, "deactivate")) for n in stage}
             deadline = time.monotonic() + DEACTIVATE_TIMEOUT_S
-            while (any(not f.done() for _, f in futures.values())
-                   and time.monotonic() < deadline):
+            while True:
+                for key, (_, future) in futures.items():
+                    if key not in self.deactivated_s and future.done() and (
+                            (response := future.result()) is not None and response.success):
+                        self.deactivated_s[key] = time.monotonic() - t0_s
+                if all(f.done() for _, f in futures.values()) or time.monotonic() >= deadline:
+                    break
                 self._executor.spin_once(timeout_sec=0.001)
             if _DEBUG:
                 self._say(f"lifecycle: deactivate {[n.fqn for n in stage]} answered "
                           f"{1e3 * (time.monotonic() - t0_s):.1f} ms after the stop began")
             for key, (node, future) in futures.items():
-                response = future.result() if future.done() else None
-                if response is not None and response.success:
-                    self.deactivated_s[key] = time.monotonic() - t0_s
+                if key in self.deactivated_s:
                     continue
-                what = "refused" if response is not None else (
+                interrupt(key)
+                what = "refused" if future.done() else (
                     f"not answered within {1e3 * DEACTIVATE_TIMEOUT_S:g} ms")
-                self.stop_note = (f"deactivate of {node.fqn} {what}: signalling at once")
-                self._say(f"lifecycle: {self.stop_note}")
-                return
+                notes.append(f"deactivate of {node.fqn} {what}: signalled at once")
+        if notes:
+            self.stop_note = "; ".join(notes)
+            self._say(f"lifecycle: {self.stop_note}")
 
     def close(self) -> None:
         """Destroy the client node and shut its context down."""

@@ -22,9 +22,10 @@ naming the node and the transition.
 in :data:`DEACTIVATE_ORDER`: the controller (it commands 0 A and answers no more states),
 then the coil driver (it ramps the coil to 0 A at its slew limit and ignores commands); then
 the processes are signalled as without lifecycle (plant and excitation, the recorder drained
-last). A stage not answered within :data:`DEACTIVATE_TIMEOUT_S` (a stalled or dead node)
-ends the lifecycle part at once: the signals follow at once, so the stop is at most that
-long later than the signal path alone (each node also goes to 0 A on its signal).
+last). A node that refuses or does not answer within :data:`DEACTIVATE_TIMEOUT_S` (stalled
+or dead) gets its SIGINT at once (each node also goes to 0 A on its signal) and the next
+stage follows: the driver is deactivated whatever the controller does, and a node's signal
+comes at most :data:`DEACTIVATE_TIMEOUT_S` per stage later than on the signal path alone.
 """
 
 from __future__ import annotations
@@ -73,8 +74,8 @@ ACTIVATE_TIMEOUT_S = 10.0
 """Longest wait [s] for one activation stage."""
 
 DEACTIVATE_TIMEOUT_S = 0.025
-"""Longest wait [s] for one deactivation stage of a stop before the signals follow (a
-healthy round trip takes 1-5 ms here)."""
+"""Longest wait [s] for one deactivation stage of a stop before its silent nodes are
+signalled (a healthy round trip takes 1-10 ms here, up to ~30 ms at a load average of 13)."""
 
 
 @dataclass(frozen=True, slots=True)

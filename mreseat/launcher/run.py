@@ -24,9 +24,9 @@ waited for before the next (:data:`STOP_STAGES`):
 0. the active controller, then the active coil driver are *deactivated* through their
    lifecycle services (the controller commands 0 A and answers no more, the driver ramps to
    0 A), each stage at most
-   :data:`~mreseat.launcher.lifecycle_plan.DEACTIVATE_TIMEOUT_S` (25 ms): a stage refused or
-   not answered in time ends this one at once and the signals follow
-   (:attr:`LaunchResult.lifecycle_note`);
+   :data:`~mreseat.launcher.lifecycle_plan.DEACTIVATE_TIMEOUT_S` (25 ms): a node that
+   refuses or does not answer in time gets its SIGINT at once (its own fail-safe) and is
+   named in :attr:`LaunchResult.lifecycle_note`; the driver's stage still follows;
 1. the actuation path: the controller, then the coil driver get SIGINT within 1 ms of each
    other; each commands or ramps to 0 A (its fail-safe, at most
    :data:`~mreseat.runtime.spin.FAIL_SAFE_MAX_S` = 0.5 s) and exits. SIGTERM after
@@ -157,7 +157,8 @@ class LaunchResult:
     """Seconds from the start of the stop to each managed node's answer to its
     ``deactivate`` (multi-process mode), in stop order: the controller, then the driver."""
     lifecycle_note: str = ""
-    """Why the stop's deactivation was cut short and signals followed at once ('' if not)."""
+    """The nodes whose deactivate was refused or not answered in time, signalled at once
+    ('' if none)."""
 
 
 _TICK_S = 1.0 / os.sysconf("SC_CLK_TCK")
@@ -305,6 +306,12 @@ def _stop_processes(procs: Mapping[str, subprocess.Popen[bytes]], grace_s: float
         if index == len(order) and not schedule:
             return exited
         time.sleep(0.005)
+
+
+def _interrupt(proc: subprocess.Popen[bytes]) -> None:
+    """SIGINT to ``proc``'s process group (a node that did not answer its deactivate)."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGINT)
 
 
 def _popen(cmd: Sequence[str], output: str, env: Mapping[str, str] | None = None,
@@ -477,7 +484,8 @@ def _run_multi(
         stop_t0 = time.monotonic()
         try:
             if lifecycle is not None:  # the actuation path to 0 A first, then the signals
-                lifecycle.deactivate_actuation(lambda k: procs[k].poll() is None, stop_t0)
+                lifecycle.deactivate_actuation(lambda k: procs[k].poll() is None, stop_t0,
+                                               lambda k: _interrupt(procs[k]))
             stop_s = _stop_processes(procs, grace_s, ordered,
                                      (min(grace_s, ACTUATION_GRACE_S),), (ACTUATION_HOLD_S,))
         finally:
