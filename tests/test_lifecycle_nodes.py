@@ -13,7 +13,8 @@ listens to what the node publishes:
   and stays there; shutdown ends its process with status 0;
 - the controller (lock-step, passive at 1.5 A): inactive it answers no state; active it
   answers each; deactivated it commands 0 A (its three fail-safe commands) and answers no
-  further state; activated again it answers again;
+  further state; activated again it answers again; cleaned up its topics are gone, and it
+  configures and activates again;
 - a bad parameter makes configure fail (the node stays unconfigured, alive) and its log
   carries the parameter's message; stand-alone (``autostart`` default) the same parameter
   ends the process with status 2 as before;
@@ -310,6 +311,22 @@ def test_controller_inactive_answers_nothing_deactivate_commands_0a(
         assert ok
         manager.spin(0.3, state, rate_hz=200.0)
         assert {c for t, c in manager.commands if t > again} == {1.5}  # answers again
+
+        # deactivate + cleanup: its topics are gone (destroyed), nothing is answered
+        assert manager.change("/controller", "deactivate")[0]
+        assert manager.change("/controller", "cleanup")[0]
+        assert manager.state("/controller") == "unconfigured"
+        cleaned = time.monotonic()
+        manager.spin(0.5, state, rate_hz=200.0)
+        assert manager.node.count_publishers(CMD_TOPIC) == 0
+        assert pub.get_subscription_count() == 0
+        assert [c for t, c in manager.commands if t > cleaned] == []
+        # configured again from scratch (read-only parameters: the same values)
+        assert manager.change("/controller", "configure")[0]
+        ok, _, third = manager.change("/controller", "activate")
+        assert ok
+        manager.spin(0.5, state, rate_hz=200.0)
+        assert {c for t, c in manager.commands if t > third} == {1.5}
     finally:
         out = stop(proc)
     assert "fail-safe (deactivate transition)" in out, out[-3000:]
