@@ -148,3 +148,29 @@ def test_the_plan_and_the_state_table_load_no_ros() -> None:
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             check=False)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_a_parent_whose_main_thread_has_exited_counts_as_dead() -> None:
+    """The launcher is multi-threaded since it is a lifecycle client: when it is killed, its
+    children can get the parent-death signal while ``getppid`` still names it (re-parented to
+    one of its dying threads); its zombie main thread must count as dead (else an orphaned
+    recorder drained a whole second: tests/test_process_faults.py)."""
+    import os
+    import time
+
+    from mreseat.runtime.parent_watch import ParentWatch, process_exiting
+
+    assert not process_exiting(os.getpid())
+    assert not ParentWatch(os.getppid()).died()
+    assert ParentWatch(os.getppid() + 1 if os.getppid() > 1 else 2).died()
+    pid = os.fork()
+    if pid == 0:  # the child exits at once and stays a zombie until reaped below
+        os._exit(0)
+    try:
+        deadline = time.monotonic() + 5.0
+        while not process_exiting(pid) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert process_exiting(pid)  # a zombie: exited, not yet reaped
+    finally:
+        os.waitpid(pid, 0)
+    assert process_exiting(pid)  # gone

@@ -25,8 +25,10 @@ import functools
 import os
 import signal
 from collections.abc import Callable
+from pathlib import Path
 
-__all__ = ["PARENT_PID_ENV", "ParentWatch", "child_preexec", "set_parent_death_signal"]
+__all__ = ["PARENT_PID_ENV", "ParentWatch", "child_preexec", "process_exiting",
+           "set_parent_death_signal"]
 
 PARENT_PID_ENV = "MRESEAT_PARENT_PID"
 """The launcher's pid, passed to its children: the parent a node process must have."""
@@ -73,6 +75,17 @@ def child_preexec(parent_pid: int | None = None) -> Callable[[], None]:
     return preexec
 
 
+def process_exiting(pid: int) -> bool:
+    """True when process ``pid`` is a zombie or dead (its main thread has exited), or gone;
+    one read of ``/proc/<pid>/stat``."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return True
+    state = stat.rsplit(")", 1)[1].split()[0] if ")" in stat else ""
+    return state in ("Z", "X", "x")
+
+
 class ParentWatch:
     """The parent this process must have; :meth:`died` once it has been re-parented."""
 
@@ -100,8 +113,17 @@ class ParentWatch:
         return watch
 
     def died(self) -> bool:
-        """True once the process is no longer the child of :attr:`parent_pid`."""
-        return os.getppid() != self.parent_pid
+        """True once the process is no longer the child of :attr:`parent_pid`, or that
+        parent is exiting (:func:`process_exiting`).
+
+        The second test matters for a multi-threaded parent (the launcher with its lifecycle
+        client's DDS threads): when its main thread, the one that forked the child, exits
+        first, the kernel re-parents the child to one of its still-running threads (the same
+        pid) and sends the parent-death signal at once, so ``getppid`` has not changed yet
+        when the child handles that signal; its zombie main thread shows the exit.
+        """
+        ppid = os.getppid()
+        return ppid != self.parent_pid or process_exiting(ppid)
 
     def describe(self) -> str:
         """The stop reason for a fail-safe: the dead parent's pid."""
