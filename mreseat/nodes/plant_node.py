@@ -50,6 +50,14 @@ counted (ERROR) and no declaration by the start is WARN
 
 The run ends after ``duration_s`` (or the end of the floor record) and the reply to the last
 state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the launch).
+
+**Lifecycle** (a managed node, :class:`~mreseat.runtime.managed_node.ManagedGraphNode`):
+*configure* validates the parameters (a bad one: FAILURE with its message) and builds the
+stepper (prewarmed levels), the loop and the topics; *inactive* it does not step (floor
+samples are buffered); *activate* lets the run start once the graph is connected;
+*deactivate* stops stepping cleanly (the pacing ends, the run is not failed; it cannot resume:
+a later activate is refused); ``autostart`` (default true) configures and activates at
+start-up.
 """
 
 from __future__ import annotations
@@ -58,7 +66,6 @@ import sys
 import threading
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -71,14 +78,13 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
+from mreseat.nodes.plant_parameters import PlantNodeParameters, build_stepper
 from mreseat.plant_loop.current_limit import DeclaredLimit, merge_status
 from mreseat.plant_loop.loop import PlantLoop
-from mreseat.plant_loop.silence import FAULT_TIMEOUT_S, SILENCE_PERIODS
-from mreseat.runtime.graph_node import GraphNode
-from mreseat.runtime.parameters import declare_parameters, param
+from mreseat.runtime.managed_node import ManagedGraphNode
+from mreseat.runtime.parameters import declare_parameters
 from mreseat.runtime.spin import run_node
-from mreseat_core.errors import MessageError, ParameterError
-from mreseat_core.modes import TimeMode, require_time_mode
+from mreseat_core.errors import ConfigError, MessageError, ParameterError
 from mreseat_core.strict_json import strict_json
 from mreseat_msgs_py.conversions import (
     SuspensionState,
@@ -110,142 +116,10 @@ from mreseat_msgs_py.wire import (
 )
 
 if TYPE_CHECKING:
-    from mreseat_plant.simulation.stepper import PlantStepper, StepOutputs
+    from mreseat_plant.simulation.stepper import StepOutputs
 
 __all__ = ["PlantNode", "PlantNodeParameters", "build_stepper", "create_node", "main",
            "state_cdr_from_outputs", "state_from_outputs"]
-
-PACINGS = ("thread", "timer", "busy")
-
-
-@dataclass(frozen=True, slots=True)
-class PlantNodeParameters:
-    """Parameters of the plant node (simulation switches as in ``SimulationConfig``)."""
-
-    rate_hz: float = param(1000.0, "Plant step rate [Hz] (thesis: 1 kHz)", low=1.0, high=100000.0)
-    time_mode: TimeMode = param("lockstep", "lockstep (simulated time) or realtime (wall clock)")
-    duration_s: float = param(
-        0.0, "Simulated duration [s]; 0 = until the floor record ends", low=0.0, high=86400.0
-    )
-    discretisation: str = param("foh", "Plant discretisation: foh, zoh or euler (Eq. 5-14)")
-    control_delay_steps: int = param(0, "Extra whole-step delay of the current", low=0, high=1000)
-    mre_frequency: str = param("fixed", "MRE evaluation frequency: fixed or online")
-    mre_freq_hz: float = param(10.0, "Fixed MRE evaluation frequency [Hz]", low=0.01, high=1000.0)
-    mre_freq_time_constant_s: float = param(
-        0.5, "Averaging time constant of the online frequency [s]", low=1e-3, high=100.0
-    )
-    current_resolution_a: float = param(
-        1e-3, "Current quantum of the cached discrete plant levels [A]", low=1e-6, high=1.0
-    )
-    prewarm_levels: bool = param(
-        False,
-        "Discretise every current level before starting (real time: no expm in the loop; "
-        "fixed MRE frequency only)",
-    )
-    initial_state: str = param("floor", "Initial state: floor (rigid start) or rest (zeros)")
-    initial_current_a: float = param(0.0, "Coil current at t = 0 [A]", low=0.0, high=2.0)
-    command_timeout_s: float = param(
-        2.0, "Lock-step: wall time to wait for the reply to a state; then the run ends with "
-        "an error naming the silent node and the step [s]",
-        low=1e-4, high=3600.0,
-    )
-    first_reply_timeout_s: float = param(
-        10.0, "Lock-step: wall time to wait for the reply to step 0's state (the controller "
-        "and the coil driver may still be matching over DDS) [s]",
-        low=1e-4, high=3600.0,
-    )
-    startup_timeout_s: float = param(
-        60.0, "Give up when the graph is not connected after this wall time [s]",
-        low=0.1, high=3600.0,
-    )
-    startup_settle_s: float = param(
-        1.0, "Wall time to wait after the graph is connected, for DDS matching [s]",
-        low=0.0, high=60.0,
-    )
-    floor_timeout_s: float = param(
-        10.0, "End the run when no floor sample arrives for this wall time [s]",
-        low=0.01, high=3600.0,
-    )
-    floor_buffer_s: float = param(
-        60.0, "Largest span of buffered floor samples ahead of the plant [s]",
-        low=0.01, high=86400.0,
-    )
-    realtime_pacing: str = param(
-        "thread",
-        "Real time: thread (a pacing thread sleeping to absolute deadlines), timer "
-        "(an executor timer) or busy (the executor is polled without sleeping and the plant "
-        "ticks between events: no thread hand-off, one CPU kept busy; not with "
-        "thread_priority)",
-    )
-    pairing_horizon_s: float = param(
-        0.1,
-        "Real time: a state unanswered for this long [s] is no longer paired with a later "
-        "command or current (counted in expired_commands / expired_replies)",
-        low=1e-3, high=60.0,
-    )
-    monitor_command: bool = param(
-        True,
-        "Also read coil/current_cmd (remapped like the driver's): real time, the "
-        "sensor-to-command latency and the controller's silence; lock-step, whether a "
-        "missing reply is the controller's or the coil driver's",
-    )
-    silence_periods: int = param(
-        SILENCE_PERIODS,
-        "Real time: ticks in a row without a measured current, command or floor sample that "
-        "make its node silent (ERROR in /diagnostics)",
-        low=1, high=100000,
-    )
-    fault_timeout_s: float = param(
-        FAULT_TIMEOUT_S,
-        "Real time: a silence lasting this long [s] ends the run with an error naming the "
-        "node",
-        low=1e-3, high=3600.0,
-    )
-    publish_clock: bool = param(True, "Publish /clock in lock-step mode")
-    clock_period_steps: int = param(
-        10, "Publish /clock every this many steps (10 = 100 Hz at 1 kHz)", low=1, high=100000
-    )
-    publish_sensor_topics: bool = param(True, "Publish floor/seat/head accel every step")
-    wait_for_recorder: bool = param(False, "Start only when a recorder subscribes")
-    summary_path: str = param("", "Write a JSON run summary (counters, latencies) here at the end")
-    diagnostics_period_s: float = param(
-        1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
-    )
-
-    def __post_init__(self) -> None:
-        require_time_mode(self.time_mode)
-        if self.realtime_pacing not in PACINGS:
-            msg = (f"realtime_pacing={self.realtime_pacing!r} is invalid; "
-                   f"expected one of {PACINGS}")
-            raise ParameterError(msg)
-
-    @property
-    def dt_s(self) -> float:
-        """Plant step [s]."""
-        return 1.0 / self.rate_hz
-
-
-def build_stepper(params: PlantNodeParameters) -> PlantStepper:
-    """The library stepper (ideal coil: the coil model is the coil driver node's)."""
-    from mreseat_plant.simulation.config import SimulationConfig
-    from mreseat_plant.simulation.stepper import PlantStepper
-
-    config = SimulationConfig(
-        discretisation=params.discretisation,
-        control_delay_steps=params.control_delay_steps,
-        coil=None,
-        mre_frequency=params.mre_frequency,
-        mre_freq_hz=params.mre_freq_hz,
-        mre_freq_time_constant_s=params.mre_freq_time_constant_s,
-        initial_state=params.initial_state,
-        initial_current_a=params.initial_current_a,
-        current_resolution_a=params.current_resolution_a,
-    )
-    stepper = PlantStepper(config=config, dt_s=params.dt_s)
-    if params.prewarm_levels and params.mre_frequency == "fixed":
-        stepper.plant.level_table(params.mre_freq_hz)
-    return stepper
-
 
 def state_from_outputs(outputs: StepOutputs, stamp_ns: int) -> SuspensionState:
     """The ``suspension/state`` content of one :class:`StepOutputs` (no arithmetic).
@@ -289,13 +163,22 @@ def state_cdr_from_outputs(outputs: StepOutputs, stamp_ns: int,
         outputs.head_accel_m_per_s2, outputs.coil_current_a)
 
 
-class PlantNode(GraphNode):
+class PlantNode(ManagedGraphNode):
     """Steps the plant per floor sample and measured current (see the module docstring)."""
 
     linger_s = 1.0  # keep the state writer alive after the run for a lagging recorder
+    _busy = False
+    _stepping = False
+    """True while active: the run starts and steps (floor samples are buffered meanwhile)."""
+    _pacing_thread: threading.Thread | None = None
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__("plant", **kwargs)
+        super().__init__("plant", **kwargs)  # autostart: configure + activate
+
+    # ------------------------------------------------------------------ lifecycle
+    def configure_node(self) -> None:
+        """Parameters, the stepper (and its prewarmed levels), the loop, the topics; the
+        run starts only once active (and the graph is connected)."""
         self.params = p = declare_parameters(self, PlantNodeParameters)
         realtime = p.time_mode == "realtime"
         self._busy = realtime and p.realtime_pacing == "busy"
@@ -354,12 +237,38 @@ class PlantNode(GraphNode):
         self._lock = threading.RLock()
         self.start_diagnostics(p.diagnostics_period_s)
 
+    def activate_node(self) -> None:
+        """Start the run once the graph is connected; a run that was stopped by a deactivate
+        cannot resume (its states and replies are gone): refused."""
+        if self.loop.started:
+            msg = (f"the run was stopped at step {self.loop.k_next} (deactivated or ended); "
+                   "a new run needs a new plant node")
+            raise ConfigError(msg)
+        self._stepping = True
+
+    def deactivate_node(self, reason: str) -> None:
+        """Stop stepping cleanly: no new step, the pacing stops (the thread ends at its next
+        deadline), and the run ends here, not as a fault (:meth:`PlantLoop.stop`: the silence
+        judgement ends too, so the actuation going to 0 A meanwhile is not reported as a
+        silent node; the summary's ``stop_reason`` says where), with the end-of-run marker.
+        A run that ended cannot be activated again (:meth:`activate_node`)."""
+        with self._lock:
+            self._stepping = False
+            self._stop_pacing.set()
+            if self._tick_timer is not None:
+                self._tick_timer.cancel()
+            if self.loop.started and not self.loop.finished:
+                self.get_logger().info(f"stepping stopped at step {self.loop.k_next} ({reason})")
+            self.loop.stop(reason)
+
     # ------------------------------------------------------------------ inputs
     def _on_floor(self, data: bytes) -> None:
         # streamed ahead: in a busy-loop process parsed in the loop's idle window
         self.defer(lambda: self._on_floor_now(data))
 
     def _on_floor_now(self, data: bytes) -> None:
+        if not self.configured:
+            return  # cleaned up meanwhile (a deferred job)
         with self._lock:
             loop = self.loop
             loop.floor.arrived()
@@ -376,9 +285,12 @@ class PlantNode(GraphNode):
                                           loop.k_next)
             if not accepted:  # out of sequence (FloorBuffer): counted, never used
                 self.bad_message(FLOOR_TRAJECTORY.name, MessageError(loop.floor.last_rejection))
-            loop.step_if_ready()
+            if self._stepping:
+                loop.step_if_ready()
 
     def _on_current(self, data: bytes) -> None:
+        if not self._stepping:
+            return  # inactive: no step (lock-step: a reply is what takes the next step)
         with self._lock:
             try:
                 value = current_from_cdr(data)
@@ -431,6 +343,8 @@ class PlantNode(GraphNode):
         return 0 in self.loop.floor
 
     def _on_watchdog(self) -> None:
+        if not self._stepping:
+            return
         with self._lock:
             if self.loop.watchdog(self._connected):
                 self._start()
@@ -476,6 +390,8 @@ class PlantNode(GraphNode):
             if delay > 0.0:
                 time.sleep(delay)
             with self._lock:
+                if not self._stepping:
+                    break
                 self._on_tick()
             k = max(k + 1, loop.k_next)
 
@@ -488,7 +404,7 @@ class PlantNode(GraphNode):
 
     def poll(self) -> None:
         """Busy pacing: once the next step's deadline has passed, take the due steps."""
-        if time.monotonic() < self._pacer.next_tick_s:
+        if not self._stepping or time.monotonic() < self._pacer.next_tick_s:
             return
         loop = self.loop
         if not loop.started or loop.finished:
@@ -529,14 +445,11 @@ class PlantNode(GraphNode):
             path.write_text(strict_json(self.summary(), indent=2))
         self.done.set_result(not error)
 
-    def enter_fail_safe(self, reason: str) -> None:
-        """A stop: the run ends now (:meth:`PlantLoop.stop`, not a fault), with the
-        end-of-run marker."""
-        with self._lock:
-            self.loop.stop(reason)
-
     def close(self) -> None:
         """Stop the pacing thread (on shutdown before the run ended)."""
+        self._stepping = False
+        if not self.configured:
+            return
         self._stop_pacing.set()
         if self._pacing_thread is not None:
             self._pacing_thread.join(timeout=1.0)
@@ -545,7 +458,7 @@ class PlantNode(GraphNode):
     def failed(self) -> str:
         """Why the run failed (``""`` if it did not): the single-process launcher's exit
         code."""
-        return self.loop.error
+        return self.loop.error if self.configured else ""
 
     def summary(self, last: int | None = None) -> dict[str, float | int | str]:
         """Counters of the run (also the ``/diagnostics`` values, over the ``last`` samples)
@@ -578,7 +491,7 @@ def main(args: Sequence[str] | None = None) -> int:
         return node
 
     code = run_node(factory, args)
-    if code == 0 and holder and holder[0].loop.error:
+    if code == 0 and holder and holder[0].failed:
         return 1
     return code
 
