@@ -428,14 +428,12 @@ def test_launcher_ctrl_c_deactivates_the_actuation_path_before_signalling(
     assert summary["returncode"] == 0, err[-3000:]
     assert summary["lifecycle_note"] == ""
     deactivated = summary["deactivated_s"]
-    assert list(deactivated) == ["controller", "coil_driver"]  # in this order
-    assert deactivated["controller"] <= deactivated["coil_driver"]
+    assert set(deactivated) == {"controller", "coil_driver"}  # both, requested at once
     # before any process was signalled: every exit comes after both answers
     assert min(summary["stop_s"].values()) > deactivated["coil_driver"]
     for name in ("controller", "coil_driver"):
         assert f"[{name}]: fail-safe (deactivate transition)" in err, err[-3000:]
         assert f"[{name}]: fail-safe (stop requested" not in err
-    assert err.index("[controller]: fail-safe") < err.index("[coil_driver]: fail-safe")
     print(f"Ctrl-C -> 0 A measured: {1e3 * to_zero_s:.1f} ms; deactivated "
           f"{ {k: round(1e3 * v, 1) for k, v in deactivated.items()} } ms")
 
@@ -458,8 +456,8 @@ def _child(launcher_pid: int, module: str) -> int | None:
 def test_launcher_falls_back_to_signals_when_the_controller_does_not_answer(
         env: dict[str, str], manager: Manager) -> None:
     """The controller SIGSTOPped, then Ctrl-C: its deactivate times out, it is signalled at
-    once, and the driver is deactivated all the same: 0 A within the timeout plus the
-    driver's round trip; the summary names the controller."""
+    once; the driver is deactivated all the same and without waiting for it: 0 A within the
+    driver's own round trip; the summary names the controller."""
     from mreseat.launcher.lifecycle_plan import DEACTIVATE_TIMEOUT_S
     from mreseat.runtime.spin import STOP_POLL_S
 
@@ -493,14 +491,15 @@ def test_launcher_falls_back_to_signals_when_the_controller_does_not_answer(
         f"deactivate of /controller not answered within {1e3 * DEACTIVATE_TIMEOUT_S:g} ms: "
         "signalled at once"), summary
     assert list(summary["deactivated_s"]) == ["coil_driver"]
-    assert summary["deactivated_s"]["coil_driver"] >= DEACTIVATE_TIMEOUT_S  # after the wait
+    # the driver answered without waiting for the stalled controller's timeout
+    assert summary["deactivated_s"]["coil_driver"] < DEACTIVATE_TIMEOUT_S
     assert "[coil_driver]: fail-safe (deactivate transition)" in err, err[-3000:]
     zeros = [ns for (t, c), ns in zip(manager.currents, manager.published_ns, strict=True)
              if t > signalled and c == 0.0]
     assert zeros, "the coil never reached 0 A after Ctrl-C"
     to_zero_s = 1e-9 * (zeros[0] - signalled_ns)
-    # the controller's timeout, then the driver's deactivate round trip (its lock-step ramp
+    # the driver's deactivate round trip, not the controller's timeout (its lock-step ramp
     # is published at once; the signal path's STOP_POLL_S as its allowance)
-    bound_s = DEACTIVATE_TIMEOUT_S + STOP_POLL_S + DT_S + SCHED_TOLERANCE_S
+    bound_s = STOP_POLL_S + DT_S + SCHED_TOLERANCE_S
     assert to_zero_s <= bound_s, (to_zero_s, bound_s)
     print(f"Ctrl-C with a stalled controller -> 0 A: {1e3 * to_zero_s:.1f} ms")

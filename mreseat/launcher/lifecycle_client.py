@@ -4,9 +4,9 @@
 ``lifecycle_msgs`` services, from an rclpy context of its own in the launcher process
 (created after every node process was started: no fork after rclpy's threads exist; no
 signal handler of rclpy's: the launcher's own stay). Start-up is polled by the launcher's
-loop (:meth:`LifecycleDriver.poll`, never blocking); the stop's deactivation blocks, each
-stage at most :data:`~mreseat.launcher.lifecycle_plan.DEACTIVATE_TIMEOUT_S`, a node that
-does not answer in time being signalled at once
+loop (:meth:`LifecycleDriver.poll`, never blocking); the stop's deactivation blocks at most
+:data:`~mreseat.launcher.lifecycle_plan.DEACTIVATE_TIMEOUT_S` (every request sent at once),
+a node that does not answer in time being signalled at once
 (:meth:`LifecycleDriver.deactivate_actuation`).
 """
 
@@ -116,37 +116,38 @@ class LifecycleDriver:
     # -- the stop ----------------------------------------------------------------------------
     def deactivate_actuation(self, alive: Callable[[str], bool], t0_s: float,
                              interrupt: Callable[[str], None]) -> None:
-        """Deactivate the active controller(s), then the coil driver(s) (live processes
-        only), each stage at most :data:`DEACTIVATE_TIMEOUT_S`.
+        """Deactivate the active controller(s) and coil driver(s) (live processes only):
+        the requests go out at once in :func:`stop_stages` order (controllers first), and
+        the answers are awaited together, at most :data:`DEACTIVATE_TIMEOUT_S`, so the
+        driver's 0 A never waits for a stalled controller's answer.
 
         A node that refuses or does not answer in time is ``interrupt``-ed at once (the
-        launcher's SIGINT to its process: its own fail-safe) and named in :attr:`stop_note`;
-        the next stage still runs (the driver goes to 0 A whatever the controller does).
+        launcher's SIGINT to its process: its own fail-safe) and named in :attr:`stop_note`.
         ``t0_s``: the stop's start (monotonic) for :attr:`deactivated_s`."""
         active = [n for n in self.nodes if n.key in self.startup.active and alive(n.key)]
         self._pending.clear()
+        futures = {n.key: (n, self._request(n, "deactivate"))
+                   for stage in stop_stages(active) for n in stage}
+        deadline = time.monotonic() + DEACTIVATE_TIMEOUT_S
+        while True:
+            for key, (_, future) in futures.items():
+                if key not in self.deactivated_s and future.done() and (
+                        (response := future.result()) is not None and response.success):
+                    self.deactivated_s[key] = time.monotonic() - t0_s
+            if all(f.done() for _, f in futures.values()) or time.monotonic() >= deadline:
+                break
+            self._executor.spin_once(timeout_sec=0.001)
+        if _DEBUG:
+            self._say(f"lifecycle: deactivate {[n.fqn for n, _ in futures.values()]} "
+                      f"answered {1e3 * (time.monotonic() - t0_s):.1f} ms after the stop began")
         notes: list[str] = []
-        for stage in stop_stages(active):
-            futures = {n.key: (n, self._request(n, "deactivate")) for n in stage}
-            deadline = time.monotonic() + DEACTIVATE_TIMEOUT_S
-            while True:
-                for key, (_, future) in futures.items():
-                    if key not in self.deactivated_s and future.done() and (
-                            (response := future.result()) is not None and response.success):
-                        self.deactivated_s[key] = time.monotonic() - t0_s
-                if all(f.done() for _, f in futures.values()) or time.monotonic() >= deadline:
-                    break
-                self._executor.spin_once(timeout_sec=0.001)
-            if _DEBUG:
-                self._say(f"lifecycle: deactivate {[n.fqn for n in stage]} answered "
-                          f"{1e3 * (time.monotonic() - t0_s):.1f} ms after the stop began")
-            for key, (node, future) in futures.items():
-                if key in self.deactivated_s:
-                    continue
-                interrupt(key)
-                what = "refused" if future.done() else (
-                    f"not answered within {1e3 * DEACTIVATE_TIMEOUT_S:g} ms")
-                notes.append(f"deactivate of {node.fqn} {what}: signalled at once")
+        for key, (node, future) in futures.items():
+            if key in self.deactivated_s:
+                continue
+            interrupt(key)
+            what = "refused" if future.done() else (
+                f"not answered within {1e3 * DEACTIVATE_TIMEOUT_S:g} ms")
+            notes.append(f"deactivate of {node.fqn} {what}: signalled at once")
         if notes:
             self.stop_note = "; ".join(notes)
             self._say(f"lifecycle: {self.stop_note}")

@@ -18,14 +18,15 @@ so nothing steps before the actuation path answers. A transition that fails (a b
 configure return FAILURE, the node logs why) or times out ends the launch with an error
 naming the node and the transition.
 
-**Stop** (:func:`stop_stages`): before any signal, the active actuation path is deactivated
-in :data:`DEACTIVATE_ORDER`: the controller (it commands 0 A and answers no more states),
-then the coil driver (it ramps the coil to 0 A at its slew limit and ignores commands); then
-the processes are signalled as without lifecycle (plant and excitation, the recorder drained
-last). A node that refuses or does not answer within :data:`DEACTIVATE_TIMEOUT_S` (stalled
-or dead) gets its SIGINT at once (each node also goes to 0 A on its signal) and the next
-stage follows: the driver is deactivated whatever the controller does, and a node's signal
-comes at most :data:`DEACTIVATE_TIMEOUT_S` per stage later than on the signal path alone.
+**Stop** (:func:`stop_stages`): before any signal, the active actuation path is deactivated:
+the requests go out at once in :data:`DEACTIVATE_ORDER`, the controller's (it commands 0 A
+and answers no more states) before the coil driver's (it ramps the coil to 0 A at its slew
+limit and ignores commands), and their answers are awaited together; then the processes are
+signalled as without lifecycle (plant and excitation, the recorder drained last). A node
+that refuses or does not answer within :data:`DEACTIVATE_TIMEOUT_S` (stalled or dead) gets
+its SIGINT at once (each node also goes to 0 A on its signal): the driver's 0 A never waits
+for the controller, and a node's signal comes at most :data:`DEACTIVATE_TIMEOUT_S` later
+than on the signal path alone.
 """
 
 from __future__ import annotations
@@ -73,9 +74,12 @@ PSO-FNN's tables are built there)."""
 ACTIVATE_TIMEOUT_S = 10.0
 """Longest wait [s] for one activation stage."""
 
-DEACTIVATE_TIMEOUT_S = 0.025
-"""Longest wait [s] for one deactivation stage of a stop before its silent nodes are
-signalled (a healthy round trip takes 1-10 ms here, up to ~30 ms at a load average of 13)."""
+DEACTIVATE_TIMEOUT_S = 0.1
+"""Longest wait [s] for the deactivate answers of a stop before the silent nodes are
+signalled. A healthy round trip takes 1-10 ms here, up to ~30 ms at a load average of 13,
+and 25 ms was crossed by a healthy stop in a full test-suite run: a threshold a healthy
+stop crosses would report a fault that is none. The coil's 0 A does not wait for it (the
+driver acts on its request at once; its own watchdog covers a stalled controller)."""
 
 
 @dataclass(frozen=True, slots=True)

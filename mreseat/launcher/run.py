@@ -21,12 +21,12 @@ autostart, a stop is signals alone).
 Stopping (Ctrl-C, SIGTERM, SIGHUP, a finished or failed node, the timeout), in stages, each
 waited for before the next (:data:`STOP_STAGES`):
 
-0. the active controller, then the active coil driver are *deactivated* through their
-   lifecycle services (the controller commands 0 A and answers no more, the driver ramps to
-   0 A), each stage at most
-   :data:`~mreseat.launcher.lifecycle_plan.DEACTIVATE_TIMEOUT_S` (25 ms): a node that
+0. the active controller and the active coil driver are *deactivated* through their
+   lifecycle services (the requests at once, the controller's first: it commands 0 A and
+   answers no more, the driver ramps to 0 A), the answers awaited at most
+   :data:`~mreseat.launcher.lifecycle_plan.DEACTIVATE_TIMEOUT_S` (0.1 s): a node that
    refuses or does not answer in time gets its SIGINT at once (its own fail-safe) and is
-   named in :attr:`LaunchResult.lifecycle_note`; the driver's stage still follows;
+   named in :attr:`LaunchResult.lifecycle_note`;
 1. the actuation path: the controller, then the coil driver get SIGINT within 1 ms of each
    other; each commands or ramps to 0 A (its fail-safe, at most
    :data:`~mreseat.runtime.spin.FAIL_SAFE_MAX_S` = 0.5 s) and exits. SIGTERM after
