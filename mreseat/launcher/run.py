@@ -35,7 +35,7 @@ waited for before the next (:data:`STOP_STAGES`):
    :data:`ACTUATION_HOLD_S` (0 s: the next 5 ms poll) after its SIGINT, whichever is
    first: SIGINT, ``sigterm_timeout_s``, SIGTERM, ``sigterm_timeout_s``, SIGKILL;
 3. the recorder, once every other process exited (or was killed), so it records the
-   fail-safe: SIGINT; it drains until the graph has been quiet for 1 s (at most 4 s) and
+   fail-safe: SIGINT; it drains until the graph has been quiet for 0.3 s (at most 4 s) and
    closes the bag; then as stage 2.
 
 A signal wakes the launcher at once (``signal.set_wakeup_fd``; otherwise it polls its

@@ -17,10 +17,11 @@ Bounded times of a stop (a signal, the parent's death, the run's end):
 - the stop is seen within :data:`STOP_POLL_S` (10 ms) of the signal, or of the parent's
   death;
 - every node's fail-safe: :data:`FAIL_SAFE_MAX_S` (0.5 s) at most;
-- a finished stop node's writers linger ``linger_s`` (the plant: 1 s; not after a signal);
+- a finished stop node's writers linger ``linger_s`` (the plant: at most 1 s, until every
+  reliable reader has acknowledged every sample; not after a signal);
 - with several nodes in the process, the ones that do not drain are closed (the plant's
   stepping stops) before the drain;
-- the recorder drains until the graph has been quiet for ``drain_idle_s`` (1 s), at most
+- the recorder drains until the graph has been quiet for ``drain_idle_s`` (0.3 s), at most
   ``drain_max_s`` (4 s); after the parent's death only :data:`ORPHAN_DRAIN_IDLE_S` /
   :data:`ORPHAN_DRAIN_MAX_S` (0.1 s / 0.4 s), since every other node stops at the same time
   and an orphaned process must be gone within 1 s.
@@ -38,6 +39,7 @@ from collections import deque
 from collections.abc import Callable, Sequence
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import Executor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import ok, try_shutdown
@@ -51,6 +53,7 @@ from mreseat.runtime.timer_slack import reduce_timer_slack
 from mreseat_core.errors import MreseatError, ParameterError
 
 __all__ = [
+    "DRAIN_IDLE_S",
     "FAIL_SAFE_MAX_S",
     "IDLE_JOB_MAX_WAIT_S",
     "ORPHAN_DRAIN_IDLE_S",
@@ -74,6 +77,12 @@ STOP_POLL_S = 0.01
 """The spin loop checks for a stop (signal, parent death, timeout, done) at least this often
 [s]: the longest the executor waits before returning to the loop. A signal's Python handler
 runs when the main thread next runs Python code, so a stop is seen within this long."""
+
+DRAIN_IDLE_S = 0.3
+"""The recorder drains until no message arrived for this long [s]. It is stopped after every
+other process of the launch has exited, so what is left is in flight in DDS (milliseconds);
+a stalled recorder process finds its queued messages at its first spin, which restarts the
+wait. 1 s before: a second per run of pure waiting."""
 
 ORPHAN_DRAIN_IDLE_S = 0.1
 """After the parent's death the recorder drains until quiet for this long [s] (not 1 s)."""
@@ -126,7 +135,7 @@ def spin_nodes(
     nodes: Sequence[GraphNode],
     *,
     stop_nodes: Sequence[GraphNode] = (),
-    drain_idle_s: float = 1.0,
+    drain_idle_s: float = DRAIN_IDLE_S,
     drain_max_s: float = 4.0,
     timeout_s: float | None = None,
     should_stop: Callable[[], bool | str] | None = None,
@@ -191,11 +200,15 @@ def spin_nodes(
         # A finished node keeps its writers alive a little (the plant: 1 s), so a lagging
         # reader, e.g. a recorder in another process, still gets or re-requests the last
         # samples; FastDDS drops what is unread when the writing process goes away.
-        linger_s = max((n.linger_s for n in stop_nodes if n.done.done()), default=0.0)
+        # It ends as soon as every reliable reader has acknowledged every sample (at once
+        # when nobody lags): the rest of the linger would only wait.
+        lingering = [n for n in stop_nodes if n.done.done() and n.linger_s > 0.0]
+        linger_s = max((n.linger_s for n in lingering), default=0.0)
         linger_end = time.monotonic() + linger_s
         while (time.monotonic() < linger_end and ok() and not stop_requested()
-               and not (parent is not None and parent.died())):
-            executor.spin_once(timeout_sec=0.05)
+               and not (parent is not None and parent.died())
+               and not all(_all_acked(n) for n in lingering)):
+            executor.spin_once(timeout_sec=0.01)
         drainers = [n for n in nodes if n.wants_drain()]
         if drainers and ok():
             # One process, several nodes (--single-process): the others stop working first
@@ -292,6 +305,13 @@ def _end_busy_loop(nodes: Sequence[GraphNode], jobs: IdleJobs) -> None:
         node.leave_busy_loop()
     while jobs:
         jobs.popleft()[1]()
+
+
+def _all_acked(node: GraphNode) -> bool:
+    """True once every reliable reader of every publisher of ``node`` has acknowledged
+    every sample (``wait_for_all_acked`` without waiting)."""
+    zero = Duration(nanoseconds=0)
+    return all(bool(pub.wait_for_all_acked(zero)) for pub in node.publishers)
 
 
 def run_node(factory: Callable[[], GraphNode], args: Sequence[str] | None = None) -> int:
