@@ -235,21 +235,8 @@ def test_a_driver_measuring_above_its_own_declaration_is_error_and_counted(
         in err, err[-3000:]
 
 
-def test_the_simulated_driver_declares_the_model_limit_and_a_healthy_run_stays_ok(
-        tmp_path: Path) -> None:
-    result, err = launch("scenario.launch.yaml", {
-        "controller": "skyhook", "duration_s": 0.5, "bag_dir": tmp_path, "bag_name": "sim",
-        "summary_path": tmp_path / "s.json"}, ros_env())
-    assert result["returncode"] == 0, err[-3000:]
-    summary = json.loads((tmp_path / "s.json").read_text())
-    assert summary["steps"] == 500, summary
-    assert summary["driver_current_limit_a"] == 2.0
-    assert summary["current_limit_topic"] == "/coil/current_limit"
-    assert (summary["level"], summary["status"]) == ("ok", ""), summary
-    assert [msg.data for _, _, msg in iter_messages(tmp_path / "sim", "/coil/current_limit")] \
-        == [2.0]
-    rec = read_recording(tmp_path / "sim")
-    assert rec.command_current_a.max() == SKYHOOK_ON_A  # 2 A: nothing limited
+# The simulated driver's declaration of 2 A (and a healthy run staying OK) is checked on the
+# recorded skyhook run of tests/test_ros_graph.py::test_lockstep_graph_reproduces_offline.
 
 
 def test_realtime_a_1_8_a_driver_is_never_commanded_more(tmp_path: Path) -> None:

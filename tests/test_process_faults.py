@@ -533,9 +533,10 @@ def _check_stop(graph: _Graph, nodes: dict[int, str], signame: str, sent_ns: int
 @ros
 @pytest.mark.ros
 @pytest.mark.slow
+# Ctrl-C in real time: tests/test_lifecycle_nodes.py::test_launcher_ctrl_c_deactivates_...
+# (its 0 A timed from the driver's own stamps, the deactivation before any signal)
 @pytest.mark.parametrize(("signame", "time_mode"), [
-    ("SIGINT", "realtime"), ("SIGTERM", "realtime"), ("SIGHUP", "realtime"),
-    ("SIGINT", "lockstep"),
+    ("SIGTERM", "realtime"), ("SIGHUP", "realtime"), ("SIGINT", "lockstep"),
 ])
 def test_a_stop_signal_stops_the_actuation_first_and_the_recorder_last(
         tmp_path: Path, signame: str, time_mode: str) -> None:

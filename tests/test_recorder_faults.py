@@ -234,7 +234,7 @@ rclpy.spin(node)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [1, 2])
+@pytest.mark.parametrize("seed", [1])  # the synthetic-stream test kills at 3 seeded times
 def test_a_recorder_sigkilled_in_a_real_time_graph_run_loses_at_most_a_quarter_second(
         tmp_path: Path, seed: int) -> None:
     """The scenario graph in real time (skyhook, 1 kHz, separate processes): the recorder

@@ -26,6 +26,7 @@ from _ros_harness import ROOT, launch, ros_env, start, state_stream_ends_with_th
 from mreseat.bags import (
     ReplayConfig,
     bag_info,
+    iter_messages,
     load_floor,
     read_recording,
     read_series,
@@ -116,6 +117,11 @@ def test_lockstep_graph_reproduces_offline(controller: str, skyhook_run: dict[st
     # ... plus the coil driver's answers to those and its own ramp to 0 A (ideal coil: one
     # sample), as many as it sent before its own stop
     assert N <= counts["/coil/current"] <= N + 5, (counts, summary)
+    # the simulated driver declares the model's 2 A (latched), a healthy run stays OK
+    assert summary["driver_current_limit_a"] == 2.0, summary
+    assert summary["current_limit_topic"] == "/coil/current_limit"
+    assert (summary["level"], summary["status"]) == ("ok", ""), summary
+    assert [m.data for _, _, m in iter_messages(bag, "/coil/current_limit")] == [2.0]
     excitation = make_excitation("bell412-noise", DURATION_S, FS_HZ, 0)
     rec = read_recording(bag)
     _assert_matches_offline(rec, _offline(controller, excitation))
@@ -252,38 +258,6 @@ def test_run_default_graph_returns_the_recorded_bag(tmp_path: Path) -> None:
     assert rec.fs_hz == pytest.approx(1000.0, rel=1e-12)
     expected = make_excitation("bell412-noise", 0.5, FS_HZ, 0)
     np.testing.assert_array_equal(rec.floor_accel_m_per_s2, expected.accel_m_per_s2)
-
-
-def test_sigint_stops_every_node_and_closes_the_bag(tmp_path: Path) -> None:
-    """Ctrl-C on ``mreseat launch`` mid-run: every node exits, the bag is complete."""
-    import os
-    import signal
-    import subprocess
-    import time
-
-    from _ros_harness import LAUNCH_DIR, wait_for
-
-    env = ros_env()
-    cmd = [sys.executable, "-m", "mreseat", "launch",
-           str(LAUNCH_DIR / "scenario.launch.yaml"), "controller:=skyhook", "duration_s:=600",
-           f"bag_dir:={tmp_path}", "bag_name:=stopped", "--timeout-s", "120"]
-    proc = subprocess.Popen(cmd, env=env, cwd=ROOT, start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    try:
-        # running: the recorder has opened the bag; a few seconds later the plant steps
-        assert wait_for(lambda: (tmp_path / "stopped").is_dir(), 60.0)
-        time.sleep(8.0)
-        proc.send_signal(signal.SIGINT)  # the launcher only, as a terminal's Ctrl-C would
-        proc.wait(timeout=30)
-        assert proc.returncode == 0
-        # no process of the launch is left (its session's process group is empty)
-        assert wait_for(lambda: _group_gone(proc.pid), 10.0)
-    finally:
-        with __import__("contextlib").suppress(ProcessLookupError):
-            os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=10)
-    info = bag_info(tmp_path / "stopped")  # metadata.yaml written: the bag was closed
-    assert info["topics"]["/suspension/state"]["count"] > 100
 
 
 def _group_gone(pgid: int) -> bool:

@@ -279,7 +279,9 @@ def pair() -> Iterator[NetnsPair]:
     assert not created.exists(), "the namespaces were not removed"
 
 
-@pytest.mark.parametrize("model", ["ideal", "lag"])
+# the lag coil (a ramp at the slew limit); the ideal coil's immediate 0 A is covered by
+# tests/test_coil_driver_failsafe.py (one graph run per file keeps the suite under 10 min)
+@pytest.mark.parametrize("model", ["lag"])
 def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_resumes(
         pair: NetnsPair, tmp_path: Path, model: str) -> None:
     graph = TwoHostGraph(pair, tmp_path, HEALTHY_S + OUTAGE_S + AFTER_S, model)
