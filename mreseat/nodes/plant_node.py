@@ -483,17 +483,7 @@ def create_node(**kwargs: Any) -> PlantNode:
 
 def main(args: Sequence[str] | None = None) -> int:
     """Run the plant alone (``ros2 run mreseat plant``); exit 1 if the run failed."""
-    holder: list[PlantNode] = []
-
-    def factory() -> PlantNode:
-        node = PlantNode()
-        holder.append(node)
-        return node
-
-    code = run_node(factory, args)
-    if code == 0 and holder and holder[0].failed:
-        return 1
-    return code
+    return run_node(PlantNode, args)
 
 
 if __name__ == "__main__":

@@ -323,17 +323,7 @@ def create_node(**kwargs: Any) -> RecorderNode:
 def main(args: Sequence[str] | None = None) -> int:
     """Run the recorder alone (``ros2 run mreseat recorder``); exit 1 if the bag could not
     be written."""
-    holder: list[RecorderNode] = []
-
-    def factory() -> RecorderNode:
-        node = RecorderNode()
-        holder.append(node)
-        return node
-
-    code = run_node(factory, args)
-    if code == 0 and holder and holder[0].write_error:
-        return 1
-    return code
+    return run_node(RecorderNode, args)
 
 
 if __name__ == "__main__":

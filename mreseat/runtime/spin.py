@@ -317,7 +317,8 @@ def _all_acked(node: GraphNode) -> bool:
 def run_node(factory: Callable[[], GraphNode], args: Sequence[str] | None = None) -> int:
     """``main()`` of a one-node process: init, build, spin until done or signal, shut down.
 
-    Returns 0 on success, 2 on invalid parameters, 1 on another mreseat error. The node's
+    Returns 0 on success, 2 on invalid parameters, 1 on another mreseat error or when the
+    node's ``failed`` (the plant's failed run, the recorder's unwritable bag) is set. The node's
     :attr:`~GraphNode.paths` are written for the launcher when it asked for them
     (:func:`~mreseat.runtime.path_report.write_path_report`).
 
@@ -348,7 +349,7 @@ def run_node(factory: Callable[[], GraphNode], args: Sequence[str] | None = None
             spin_nodes([node], stop_nodes=[node], parent=parent)
         finally:
             write_path_report(name, paths | node.paths)
-        return 0
+        return 1 if getattr(node, "failed", "") else 0  # the plant's run, the recorder's bag
     except MreseatError as err:
         print(f"ERROR: {err}", file=sys.stderr)
         return 1
