@@ -344,7 +344,8 @@ def test_a_stopped_controller_ends_on_0a(ros: tuple[dict[str, str], Listener],
     assert re.search(r"fail-safe \(stop requested[^)]*\)+: commanding 0 A", out), out[-3000:]
 
 
-@pytest.mark.parametrize("single_process", [False, True], ids=["processes", "one-process"])
+# one process per node: tests/test_ros_graph.py checks the same 0 A tail on its recorded runs
+@pytest.mark.parametrize("single_process", [True], ids=["one-process"])
 def test_lockstep_run_records_0a_last(tmp_path: Path, single_process: bool) -> None:
     from mreseat.bags import read_recording
     from mreseat.launcher import run

@@ -475,7 +475,9 @@ def _run_args(tmp_path: Path, time_mode: str, bag_name: str) -> dict[str, Any]:
 @ros
 @pytest.mark.ros
 @pytest.mark.slow
-@pytest.mark.parametrize("time_mode", ["lockstep", "realtime"])
+# the parent-death signal does not depend on the time mode: real time, where the
+# controller keeps commanding until it is gone
+@pytest.mark.parametrize("time_mode", ["realtime"])
 def test_sigkill_of_the_launcher_leaves_no_node_running(tmp_path: Path, time_mode: str) -> None:
     """SIGKILL of ``mreseat launch`` mid-run: every node process is gone within 1 s (each
     gets SIGTERM from the kernel, goes to its fail-safe and exits) and the bag is closed."""
