@@ -11,6 +11,7 @@ own error for that input (``MessageError``, ``BagError``, ``ConfigError`` or
 
 from __future__ import annotations
 
+import math
 import string
 from pathlib import Path
 from typing import Any
@@ -22,7 +23,7 @@ hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from mreseat_core.errors import MreseatError  # noqa: E402
+from mreseat_core.errors import BagError, ConfigError, MreseatError  # noqa: E402
 
 FUZZ = settings(max_examples=150, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
@@ -38,13 +39,22 @@ _VALUES = st.recursive(_SCALARS, lambda inner: st.one_of(
                     max_size=4)), max_leaves=12)
 
 
-def _only_our_errors(call: Any, *args: Any) -> None:
-    message = "returned"
+def _outcome(call: Any, *args: Any) -> tuple[Any, MreseatError | None]:
+    """``(result, None)`` or ``(None, error)`` for the project's own error; any other
+    exception propagates, and the test fails on it."""
     try:
-        call(*args)
-    except MreseatError as err:  # anything else propagates: the test fails on it
-        message = str(err)
-    assert message, call
+        return call(*args), None
+    except MreseatError as err:
+        return None, err
+
+
+def _finite_fields(record: Any) -> bool:
+    """Every numeric field of a dataclass instance is finite."""
+    import dataclasses
+    import math
+
+    return all(math.isfinite(v) for f in dataclasses.fields(record)
+               if isinstance(v := getattr(record, f.name), float))
 
 
 def _cdr(body: bytes) -> bytes:
@@ -58,12 +68,19 @@ pytest.importorskip("rclpy")
 @FUZZ
 @given(st.one_of(st.binary(max_size=300), st.binary(max_size=300).map(_cdr)))
 def test_message_parsers_take_any_bytes(data: bytes) -> None:
+    from mreseat_core.errors import MessageError
     from mreseat_msgs_py import wire
 
-    _only_our_errors(wire.measurement_from_state_cdr, data, 1000.0)
-    _only_our_errors(wire.current_from_cdr, data)
-    _only_our_errors(wire.floor_message_from_cdr, data)
-    assert wire.is_end_of_run_cdr(data) in (True, False)
+    for parse, valid in ((lambda b: wire.measurement_from_state_cdr(b, 1000.0), _finite_fields),
+                         (wire.current_from_cdr, math.isfinite),
+                         (wire.floor_message_from_cdr, lambda msg: len(msg) == 2)):
+        result, err = _outcome(parse, data)
+        if result is None:
+            assert isinstance(err, MessageError), err
+            assert str(err)
+        else:  # parsed: usable values only (non-finite ones are MessageErrors)
+            assert valid(result), result
+    assert wire.is_end_of_run_cdr(data) is False  # random bytes are never the marker
 
 
 @FUZZ
@@ -71,11 +88,17 @@ def test_message_parsers_take_any_bytes(data: bytes) -> None:
 def test_a_valid_state_with_bytes_overwritten_parses_or_is_a_message_error(
         at: int, patch: bytes) -> None:
     """Mutations of a real state: the fast path's layout checks and the general path."""
+    from mreseat_core.errors import MessageError
     from mreseat_msgs_py import wire
 
     data = bytearray(wire.state_values_to_cdr(123, *([0.5] * 13)))
     data[4 + at:4 + at + len(patch)] = patch
-    _only_our_errors(wire.measurement_from_state_cdr, bytes(data[:256]), 1000.0)
+    state, err = _outcome(wire.measurement_from_state_cdr, bytes(data[:256]), 1000.0)
+    if state is None:
+        assert isinstance(err, MessageError), err
+        assert str(err)
+    else:  # parsed: every value finite, the layout's stamp or a valid other stamp
+        assert _finite_fields(state), state
 
 
 def _occupant_fields() -> list[str]:
@@ -94,7 +117,13 @@ def test_the_occupant_loader_takes_any_yaml(tmp_path_factory: Any, document: Any
 
     path = Path(tmp_path_factory.mktemp("occupant")) / "o.yaml"
     path.write_text(yaml.safe_dump(document))
-    _only_our_errors(HumanParameters.from_yaml, path)
+    params, err = _outcome(HumanParameters.from_yaml, path)
+    if params is None:  # a ConfigError naming the file, whatever was wrong
+        assert isinstance(err, ConfigError), err
+        assert "o.yaml" in str(err), err
+    else:  # loaded: every parameter a finite positive number
+        assert _finite_fields(params)
+        assert all(v > 0 for v in params.to_dict().values()), params
 
 
 @FUZZ
@@ -104,7 +133,13 @@ def test_the_occupant_loader_takes_any_text(tmp_path_factory: Any, text: str) ->
 
     path = Path(tmp_path_factory.mktemp("occupant")) / "o.yaml"
     path.write_text(text)
-    _only_our_errors(HumanParameters.from_yaml, path)
+    params, err = _outcome(HumanParameters.from_yaml, path)
+    if params is None:  # a ConfigError naming the file, whatever was wrong
+        assert isinstance(err, ConfigError), err
+        assert "o.yaml" in str(err), err
+    else:  # loaded: every parameter a finite positive number
+        assert _finite_fields(params)
+        assert all(v > 0 for v in params.to_dict().values()), params
 
 
 @FUZZ
@@ -116,7 +151,10 @@ def test_the_isolator_loader_takes_any_yaml(tmp_path_factory: Any, document: Any
     document = {"schema": "mreseat-isolator", "schema_version": 1, "isolator": document,
                 "springs": document} if isinstance(document, dict) else document
     path.write_text(yaml.safe_dump(document))
-    _only_our_errors(load_isolator_file, path)
+    loaded, err = _outcome(load_isolator_file, path)
+    assert loaded is None  # a random document never holds every required field
+    assert isinstance(err, ConfigError), err
+    assert "i.yaml" in str(err), err
 
 
 _ENTITY = st.dictionaries(
@@ -132,7 +170,12 @@ def test_the_launch_file_loader_takes_any_yaml(tmp_path_factory: Any, document: 
     folder = Path(tmp_path_factory.mktemp("launch"))
     path = folder / "x.launch.yaml"
     path.write_text(yaml.safe_dump(document))
-    _only_our_errors(parse_launch_file, path)
+    description, err = _outcome(parse_launch_file, path)
+    if description is None:
+        assert isinstance(err, ConfigError), err
+        assert str(err)
+    else:  # parsed: a sequence of actions (no random entity names a real node)
+        assert isinstance(description.actions, tuple)
 
 
 @FUZZ
@@ -144,5 +187,8 @@ def test_the_bag_readers_take_any_file(tmp_path_factory: Any, data: bytes,
     folder = Path(tmp_path_factory.mktemp("bag"))
     (folder / "bag.mcap").write_bytes((b"\x89MCAP0\r\n" if with_magic else b"") + data)
     for target in (folder, folder / "bag.mcap"):
-        _only_our_errors(bag_info, target)
-        _only_our_errors(read_recording, target)
+        for reader in (bag_info, read_recording):
+            result, err = _outcome(reader, target)
+            assert result is None  # random bytes are never a readable bag
+            assert isinstance(err, BagError), err
+            assert str(err)
