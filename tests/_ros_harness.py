@@ -9,6 +9,7 @@ import random
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -103,3 +104,34 @@ def state_stream_ends_with_the_marker(bag: Path) -> bool:
     empty = [len(msg.points) == 0 and msg.header.frame_id == "end_of_run"
              for _, _, msg in iter_messages(bag, "/suspension/state")]
     return bool(empty) and empty[-1] and sum(empty) == 1
+
+
+class LineProcess:
+    """A process (:func:`start`: its own session) whose output is read line by line as it
+    comes, by a thread, so a test can wait for a log line while the process runs."""
+
+    def __init__(self, name: str, cmd: list[str], env: dict[str, str]) -> None:
+        self.name = name
+        self.proc = start(cmd, env)
+        self.lines: list[str] = []
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            self.lines.append(line)
+
+    def saw(self, text: str) -> bool:
+        return any(text in line for line in self.lines)
+
+    def signal(self, sig: int) -> None:
+        os.killpg(self.proc.pid, sig)
+
+    def stop(self) -> str:
+        """Stop the process group (a SIGSTOPped one is continued first); its output."""
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.proc.pid, signal.SIGCONT)
+        stop(self.proc)
+        self._reader.join(timeout=5)
+        return "".join(self.lines)

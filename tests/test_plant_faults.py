@@ -35,6 +35,7 @@ pytest.importorskip("rclpy")
 from _ros_harness import (
     LAUNCH_DIR,
     ROOT,
+    LineProcess,
     launch,
     ros_env,
     start,
@@ -50,35 +51,13 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 RATE_HZ = 1000.0
 
 
-class Node:
-    """A node process whose output is read line by line as it comes."""
+class Node(LineProcess):
+    """A node process (its ``python -m`` entry point) whose output is read as it comes."""
 
     def __init__(self, name: str, module: str, env: dict[str, str], *params: str,
                  remaps: tuple[str, ...] = ()) -> None:
         args = [x for p in params for x in ("-p", p)] + [x for r in remaps for x in ("-r", r)]
-        self.name = name
-        self.proc = start([sys.executable, "-m", module, "--ros-args", *args], env)
-        self.lines: list[str] = []
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-
-    def _read(self) -> None:
-        assert self.proc.stdout is not None
-        for line in self.proc.stdout:
-            self.lines.append(line)
-
-    def saw(self, text: str) -> bool:
-        return any(text in line for line in self.lines)
-
-    def signal(self, sig: int) -> None:
-        os.killpg(self.proc.pid, sig)
-
-    def stop(self) -> str:
-        with contextlib.suppress(ProcessLookupError):  # a SIGSTOPped process: run it first
-            os.killpg(self.proc.pid, signal.SIGCONT)
-        stop(self.proc)
-        self._reader.join(timeout=5)
-        return "".join(self.lines)
+        super().__init__(name, [sys.executable, "-m", module, "--ros-args", *args], env)
 
 
 class Graph:

@@ -62,7 +62,6 @@ once its history is full of unacknowledged samples.
 
 from __future__ import annotations
 
-import contextlib
 import itertools
 import json
 import math
@@ -70,7 +69,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -81,7 +79,7 @@ import pytest
 pytest.importorskip("rclpy")
 
 from _netns import NetnsPair, netns_pair, netns_unavailable, ns_list
-from _ros_harness import ros_env, start, stop, wait_for
+from _ros_harness import LineProcess, ros_env, wait_for
 
 from mreseat.bags import iter_messages
 
@@ -121,30 +119,8 @@ OFF_CURRENT_A = 0.5
 fail-safe, never a command."""
 
 
-class Node:
-    """A process (a node inside a namespace) whose output is read line by line as it
-    comes."""
-
-    def __init__(self, name: str, cmd: list[str], env: dict[str, str]) -> None:
-        self.name = name
-        self.proc = start(cmd, env)
-        self.lines: list[str] = []
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-
-    def _read(self) -> None:
-        assert self.proc.stdout is not None
-        for line in self.proc.stdout:
-            self.lines.append(line)
-
-    def saw(self, text: str) -> bool:
-        return any(text in line for line in self.lines)
-
-    def stop(self) -> None:
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(self.proc.pid, signal.SIGCONT)
-        stop(self.proc)
-        self._reader.join(timeout=5)
+Node = LineProcess
+"""A process (a node inside a namespace) whose output is read line by line as it comes."""
 
 
 def dds_env() -> dict[str, str]:
