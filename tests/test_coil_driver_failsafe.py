@@ -88,13 +88,23 @@ class Probe:
 
     node: Any
     executor: Any
-    pub: Any
+    make_pub: Any
+    """Creates the command publisher on first use (a test that only listens creates none:
+    the driver reports a second publisher on its command topic)."""
     currents: list[tuple[float, float]] = field(default_factory=list)
     diags: list[Diag] = field(default_factory=list)
     last_sent_s: float = math.nan
     sender_gaps: int = 0
     """Gaps of this process's own 1 kHz sending long enough to trip the watchdog rightly
     (> timeout - 2 ms: this process was not scheduled; counted, see module docstring)."""
+
+    _pub: Any = None
+
+    @property
+    def pub(self) -> Any:
+        if self._pub is None:
+            self._pub = self.make_pub()
+        return self._pub
 
     def spin(self, duration_s: float, command_a: float | None = None,
              rate_hz: float = 1000.0) -> None:
@@ -158,7 +168,7 @@ def probe(env: dict[str, str], monkeypatch: pytest.MonkeyPatch) -> Iterator[Prob
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
     executor = EventsExecutor(context=ctx)
     executor.add_node(node)
-    p = Probe(node, executor, node.create_publisher(Float64, CMD_TOPIC, qos))
+    p = Probe(node, executor, lambda: node.create_publisher(Float64, CMD_TOPIC, qos))
 
     def on_diag(msg: Any) -> None:
         for s in msg.status:
@@ -266,7 +276,7 @@ def test_sigstop_of_the_commanding_process_trips_and_sigcont_resumes(
     commander = start([sys.executable, str(ROOT / "tests" / "test_coil_driver_failsafe.py"),
                        "--commander", CMD_TOPIC, "1.2"], env)
     try:
-        probe.wait_connected()
+        # no probe.wait_connected(): its publisher would be a second one on the command topic
         deadline = time.monotonic() + 20.0
         while time.monotonic() < deadline and not (
                 probe.currents and probe.currents[-1][1] == 1.2):

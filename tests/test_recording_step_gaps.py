@@ -30,3 +30,29 @@ def test_repeats_and_reordering_are_not_losses() -> None:
 def test_stamps_round_to_the_step() -> None:
     gaps = StepGaps(1024.0)  # a period of 976562.5 ns: stamps rounded to the ns
     assert [gaps.feed(round(k * 1e9 / 1024)) for k in (0, 1, 2, 4)] == [0, 0, 0, 1]
+
+
+def test_missing_commands_are_counted_against_the_states_they_answer() -> None:
+    """One command per state (the contract): 300 steps (50 of them lost) answered by 280
+    commands is 19 missing beyond the one in flight; the fail-safe's commands after the
+    end-of-run marker do not hide a loss."""
+    from mreseat.recording.command_tally import IN_FLIGHT, CommandTally
+
+    tally = CommandTally()
+    for k in range(300):
+        if 100 <= k < 150:
+            continue
+        tally.state(lost_before=50 if k == 150 else 0)
+    for _ in range(280):
+        tally.command()
+    tally.end()
+    for _ in range(3):
+        tally.command()
+    assert (tally.steps, tally.commands) == (300, 280)
+    assert tally.missing == 300 - 280 - IN_FLIGHT == 19
+    healthy = CommandTally()
+    for _ in range(10):
+        healthy.state()
+        healthy.command()
+    healthy.state()  # its answer still in flight
+    assert healthy.missing == 0

@@ -66,6 +66,9 @@ class BagInfo(TypedDict):
     ``lost_states``: ``suspension/state`` messages missing from the bag, counted from the
     gaps in their step stamps at the bag's own step period (the median stamp difference;
     :class:`mreseat.recording.step_gaps.StepGaps`); 0 for a bag without states.
+    ``missing_commands``: ``coil/current_cmd`` messages fewer than the state steps they
+    answer (one each), up to the end-of-run marker, beyond the one that may be in flight
+    (:class:`mreseat.recording.command_tally.CommandTally`); 0 for a bag without both.
     """
 
     path: str
@@ -74,6 +77,7 @@ class BagInfo(TypedDict):
     start_time_ns: int
     topics: dict[str, TopicInfo]
     lost_states: int
+    missing_commands: int
 
 
 def _typestore() -> Typestore:
@@ -265,13 +269,19 @@ def bag_info(path: str | Path) -> BagInfo:
             states = [c for c in reader.connections  # in any namespace
                       if c.topic.lstrip("/").endswith("suspension/state")
                       and c.msgtype == "trajectory_msgs/msg/JointTrajectory"]
+            commands = [c for c in reader.connections
+                        if c.topic.lstrip("/").endswith("coil/current_cmd")
+                        and c.msgtype == "std_msgs/msg/Float64"]
+            lost = _lost_states(reader, states) if states else 0
             return {
                 "path": str(path),
                 "message_count": int(reader.message_count),
                 "duration_s": duration_ns * 1e-9,
                 "start_time_ns": int(reader.start_time) if reader.message_count else 0,
                 "topics": topics,
-                "lost_states": _lost_states(reader, states) if states else 0,
+                "lost_states": lost,
+                "missing_commands": (_missing_commands(reader, states, commands, lost)
+                                     if states and commands else 0),
             }
     except Exception as err:
         msg = f"cannot read bag {str(path)!r}: {err}"
@@ -296,6 +306,25 @@ def _lost_states(reader: Any, connections: list[Any]) -> int:
     for stamp in stamps:
         gaps.feed(stamp)
     return gaps.lost
+
+
+def _missing_commands(reader: Any, states: list[Any], commands: list[Any],
+                      lost_states: int) -> int:
+    """Commands missing against the states (see :class:`BagInfo`), in the bag's order."""
+    from mreseat.recording.command_tally import CommandTally
+    from mreseat_msgs_py.wire import is_end_of_run_cdr
+
+    state_ids = {id(c) for c in states}
+    tally = CommandTally()
+    tally.steps = lost_states  # the lost steps; the loop adds the states received
+    for conn, _, raw in reader.messages(connections=[*states, *commands]):
+        if id(conn) not in state_ids:
+            tally.command()
+        elif is_end_of_run_cdr(raw):
+            tally.end()
+        else:
+            tally.state()
+    return tally.missing
 
 
 def get_field(message: Any, field: str, msgtype: str) -> float:

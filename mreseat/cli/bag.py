@@ -71,6 +71,9 @@ def command_info(args: argparse.Namespace) -> int:
     if info["lost_states"]:
         print(f"  LOST: {info['lost_states']} suspension/state messages (gaps in the step "
               "stamps)")
+    if info["missing_commands"]:
+        print(f"  MISSING: {info['missing_commands']} coil/current_cmd messages (fewer "
+              "commands than the states they answer: lost or never sent)")
     return 0
 
 

@@ -95,6 +95,7 @@ from mreseat.actuation.command_watchdog import (
     CommandWatchdog,
 )
 from mreseat.actuation.zero_ramp import ZeroRamp
+from mreseat.runtime.input_guard import INPUT_RATE_FACTOR, input_rate_hz, join_problems
 from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
@@ -157,6 +158,11 @@ class CoilDriverNodeParameters:
     )
     diagnostics_period_s: float = param(
         1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
+    )
+    input_rate_factor: float = param(
+        INPUT_RATE_FACTOR, "Real time: commands admitted at most at input_rate_factor x "
+        "rate_hz on average (bursts of 100); more are dropped unparsed, counted, WARN "
+        "(0 = no limit; lock-step: none, each command is answered)", low=0.0, high=1000.0,
     )
 
     def __post_init__(self) -> None:
@@ -243,6 +249,9 @@ class CoilDriverNode(ManagedGraphNode):
         )
         self.command_topic = self._sub.topic_name
         """The resolved (remapped) command topic, the name the watchdog reports."""
+        self._command_guard = self.guard_input(
+            self.command_topic, input_rate_hz(self.params.input_rate_factor,
+                                              self.params.rate_hz, self._realtime))
         self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         self._tick_timer = None
         self._deadline_timer = None
@@ -328,6 +337,8 @@ class CoilDriverNode(ManagedGraphNode):
     # -- commands --------------------------------------------------------------------------
     def _on_command(self, data: bytes) -> None:
         now_s = _monotonic()
+        if not self._command_guard.admit(now_s):
+            return  # a flood: dropped unparsed, counted (/diagnostics WARN)
         if not self.active:
             self.ignored_commands += 1
             if self._stopping and not self._realtime:
@@ -486,6 +497,7 @@ class CoilDriverNode(ManagedGraphNode):
             level = "warn"
             message = (f"{wd.rejected_commands} commands rejected on {self.command_topic} "
                        f"(last: {wd.last_rejected})")
+        message = join_problems(message, self.input_problems())
         if self._stopping:
             message = "; ".join(m for m in (f"fail-safe: 0 A ({self.fail_safe_reason})",
                                             message) if m)

@@ -84,6 +84,7 @@ from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
 from mreseat.actuation.stale_input import StaleInput, check_period_s
+from mreseat.runtime.input_guard import INPUT_RATE_FACTOR, input_rate_hz, join_problems
 from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
@@ -155,6 +156,11 @@ class ControllerNodeParameters:
         "it until states return (checked every state_timeout_s/4; 20 ms = 20 control periods "
         "at 1 kHz)",
         low=0.001, high=10.0,
+    )
+    input_rate_factor: float = param(
+        INPUT_RATE_FACTOR, "Real time: states admitted at most at input_rate_factor x "
+        "rate_hz on average (bursts of 100); more are dropped unparsed, counted, WARN "
+        "(0 = no limit; lock-step: none, the plant paces the loop)", low=0.0, high=1000.0,
     )
 
     def __post_init__(self) -> None:
@@ -252,6 +258,10 @@ class ControllerNode(ManagedGraphNode):
             JointTrajectory, SUSPENSION_STATE.name, self._on_state,
             qos_profile(SUSPENSION_STATE), raw=True,  # parsed by mreseat_msgs_py.wire
         )
+        self._state_guard = self.guard_input(
+            self._state_sub.topic_name,
+            input_rate_hz(self.params.input_rate_factor, self._rate_hz,
+                          self.params.time_mode == "realtime"))
         self._limit_sub = self.create_subscription(
             Float64, COIL_CURRENT_LIMIT.name, self._on_limit, qos_profile(COIL_CURRENT_LIMIT))
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -287,6 +297,8 @@ class ControllerNode(ManagedGraphNode):
     def _on_state(self, data: bytes) -> None:
         if not self._commanding:
             return  # stopped: 0 A was commanded and stays (enter_fail_safe)
+        if not self._state_guard.admit(_monotonic()):
+            return  # a flood: dropped unparsed, counted (/diagnostics WARN)
         try:
             measurement = measurement_from_state_cdr(data, self._rate_hz)
         except MessageError as err:
@@ -418,6 +430,7 @@ class ControllerNode(ManagedGraphNode):
         elif stale is not None and stale.trips:
             level, message = "warn", (f"{stale.trips} stale-input trips on "
                                       f"{self._state_sub.topic_name}")
+        message = join_problems(message, self.input_problems())
         if self._stopped:
             message = "; ".join(m for m in (f"fail-safe: 0 A ({self._fail_safe_reason})",
                                             message) if m)

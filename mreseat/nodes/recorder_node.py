@@ -43,6 +43,7 @@ from typing import Any
 
 from rclpy.qos import HistoryPolicy, QoSProfile
 
+from mreseat.recording.command_tally import CommandTally
 from mreseat.recording.log_time import LogClock
 from mreseat.recording.mcap_append import bag_appender
 from mreseat.recording.stamps import stamp_offset
@@ -53,7 +54,8 @@ from mreseat.runtime.spin import run_node
 from mreseat_core.errors import BagError, ParameterError
 from mreseat_msgs_py.conversions import message_class
 from mreseat_msgs_py.qos import qos_profile
-from mreseat_msgs_py.topics import DIAGNOSTICS, SUSPENSION_STATE, TOPICS
+from mreseat_msgs_py.topics import COIL_CURRENT_CMD, DIAGNOSTICS, SUSPENSION_STATE, TOPICS
+from mreseat_msgs_py.wire import is_end_of_run_cdr
 
 __all__ = ["RecorderNode", "RecorderParameters", "create_node", "main"]
 
@@ -147,6 +149,9 @@ class RecorderNode(GraphNode):
         # the states' step stamps (log_time: stamp) tell how many never arrived
         self._state_topic = self.resolve_topic_name(SUSPENSION_STATE.name)
         self._state_gaps = StepGaps(self.params.rate_hz)
+        # one command per state (the contract): the commands missing are counted against them
+        self._command_topic = self.resolve_topic_name(COIL_CURRENT_CMD.name)
+        self._commands = CommandTally()
         self._log_clock = LogClock()
         self.chunks_closed = 0
         self._subs: dict[str, Any] = {}
@@ -221,12 +226,19 @@ class RecorderNode(GraphNode):
             self._write_failed(err)
             return
         self.counts[topic] += 1
-        if topic == self._state_topic and offset is not None and (
-                lost := self._state_gaps.feed(log_ns)):
-            self.get_logger().warning(
-                f"{lost} message(s) lost on {topic!r} before the state stamped "
-                f"{log_ns * 1e-9:.3f} s ({self._state_gaps.lost} so far)",
-                throttle_duration_sec=1.0)
+        if topic == self._command_topic:
+            self._commands.command()
+        elif topic == self._state_topic and offset is not None:
+            lost = self._state_gaps.feed(log_ns)
+            if is_end_of_run_cdr(data):
+                self._commands.end()
+            else:
+                self._commands.state(lost)
+            if lost:
+                self.get_logger().warning(
+                    f"{lost} message(s) lost on {topic!r} before the state stamped "
+                    f"{log_ns * 1e-9:.3f} s ({self._state_gaps.lost} so far)",
+                    throttle_duration_sec=1.0)
 
     def flush(self) -> None:
         """Close the open chunk (if it holds a message) and flush the bag file to the OS."""
@@ -264,9 +276,16 @@ class RecorderNode(GraphNode):
         if self.write_error:
             return "error", self.write_error
         gaps = self._state_gaps
+        problems = []
         if gaps.lost:
-            return "warn", (f"{gaps.lost} message(s) lost on {self._state_topic} in "
+            problems.append(f"{gaps.lost} message(s) lost on {self._state_topic} in "
                             f"{gaps.gaps} gap(s), the longest {gaps.largest_gap_steps} steps")
+        if self._commands.missing:
+            problems.append(f"{self._commands.missing} command(s) missing on "
+                            f"{self._command_topic} ({self._commands.commands} for "
+                            f"{self._commands.steps} states: lost or never sent)")
+        if problems:
+            return "warn", "; ".join(problems)
         return super().diagnostic_status()
 
     def _discover(self) -> None:
@@ -288,6 +307,7 @@ class RecorderNode(GraphNode):
         values["chunks_closed"] = self.chunks_closed
         values["lost_states"] = self._state_gaps.lost
         values["state_gaps"] = self._state_gaps.gaps
+        values["missing_commands"] = self._commands.missing
         values["bag_path"] = str(self.bag_path)
         return values
 

@@ -26,6 +26,7 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.task import Future
 
+from mreseat.runtime.input_guard import InputGuard
 from mreseat.runtime.parameters import declare_parameters
 from mreseat.runtime.scheduling import SchedulingParameters, apply_scheduling
 from mreseat.runtime.timer_slack import timer_slack_ns
@@ -42,6 +43,13 @@ _LOGGED_PATHS: set[tuple[str, str]] = set()
 """``(kind, path)`` choices already logged by a node of this process."""
 
 
+def _node_name(namespace: str, name: str) -> str:
+    """``/ns/name`` of a publishing node, or a placeholder for one not (yet) discovered."""
+    if name == "_NODE_NAME_UNKNOWN_":
+        return "(a node not yet named)"
+    return f"{namespace.rstrip('/')}/{name}"
+
+
 class GraphNode(Node):
     """Base of the mreseat nodes: ``done`` future, bad-message counting, diagnostics."""
 
@@ -54,6 +62,8 @@ class GraphNode(Node):
         self.fail_safe_entered = False
         """Set by the runtime once :meth:`enter_fail_safe` has been called."""
         self._idle_jobs: IdleJobs | None = None
+        self.input_guards: list[InputGuard] = []
+        """The guarded inputs (:meth:`guard_input`): rate limits and publisher censuses."""
         self.bad_messages = 0
         self.last_receive_s = time.monotonic()
         self.paths: dict[str, str] = {}
@@ -113,9 +123,32 @@ class GraphNode(Node):
             throttle_duration_sec=1.0,
         )
 
+    def guard_input(self, topic: str, max_rate_hz: float | None, *,
+                    expected_publishers: int = 1) -> InputGuard:
+        """A rate limit and publisher census for input ``topic`` (resolved name); the
+        subscriber's callback drops a message when ``guard.admit(now_s)`` is False. Both
+        show in ``/diagnostics`` (WARN once a message was dropped or a stranger seen)."""
+        guard = InputGuard(topic, max_rate_hz, expected_publishers=expected_publishers)
+        # a re-configured node guards its topic anew
+        self.input_guards = [g for g in self.input_guards if g.topic != topic] + [guard]
+        return guard
+
+    def input_problems(self) -> str:
+        """The guarded inputs' problems, ``"; "``-joined (``""`` when none)."""
+        return "; ".join(p for g in self.input_guards if (p := g.problem()))
+
+    def _census(self) -> None:
+        for guard in self.input_guards:
+            infos = self.get_publishers_info_by_topic(guard.topic)
+            guard.census([_node_name(i.node_namespace, i.node_name) for i in infos])
+
     def diagnostic_values(self) -> dict[str, float | int | str]:
         """Counters published in ``/diagnostics``; subclasses extend it."""
         values: dict[str, float | int | str] = {"bad_messages": self.bad_messages}
+        for guard in self.input_guards:
+            key = guard.topic.strip("/").replace("/", "_")
+            values[f"{key}_rate_limited"] = guard.rate_limited
+            values[f"{key}_publishers_max"] = guard.most_publishers
         slack = timer_slack_ns()
         if slack is not None:
             values["timer_slack_ns"] = slack
@@ -144,13 +177,16 @@ class GraphNode(Node):
     def diagnostic_status(self) -> tuple[str, str]:
         """``(level, message)`` of the node's ``/diagnostics`` status: ``"warn"`` once a bad
         message was counted, else ``"ok"``; subclasses raise it for their own faults
-        (``"error"`` while a fault lasts)."""
-        return ("warn" if self.bad_messages else "ok"), ""
+        (``"error"`` while a fault lasts). A guarded input's problem (a flood dropped, a
+        second publisher) is WARN with its message."""
+        problems = self.input_problems()
+        return ("warn" if self.bad_messages or problems else "ok"), problems
 
     def publish_diagnostics(self) -> None:
         """Publish the current counters once."""
         if self._diag_pub is None:
             return
+        self._census()
         values = self.diagnostic_values()
         level, message = self.diagnostic_status()
         self._diag_pub.publish(
