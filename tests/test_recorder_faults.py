@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import os
 import random
+import re
 import signal
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from _ros_harness import ros_env, start, stop, wait_for
 from mcap.reader import make_reader
@@ -30,6 +32,7 @@ from mreseat.bags.reader import UndecodableMessages
 pytestmark = pytest.mark.ros
 
 MAX_LOSS_S = 0.25
+STALL_S = 0.3
 """What a SIGKILL may lose (issue 12), against the recorder's chunk_period_s of 0.1 s."""
 TOPICS = ("/head/accel", "/coil/current", "/suspension/state")
 
@@ -250,13 +253,18 @@ def test_a_recorder_sigkilled_in_a_real_time_graph_run_loses_at_most_a_quarter_s
             assert wait_for(lambda: log.exists() and log.stat().st_size > 20_000, 90.0), (
                 graph.stderr())
             nodes = graph.wait_running()
-            time.sleep(random.Random(seed).uniform(0.5, 2.5))
             pid = next(p for p, r in nodes.items() if r == "recorder")
+            # first a stall (the issue's 0.3 s that lost 134 of 352 messages unnoticed)
+            os.kill(pid, signal.SIGSTOP)
+            time.sleep(STALL_S)
+            os.kill(pid, signal.SIGCONT)
+            time.sleep(random.Random(seed).uniform(0.5, 2.5))
             os.kill(pid, signal.SIGKILL)
             seen_ns = int(log.read_text().split()[-1])
             graph.launcher.wait(30)
         finally:
             stop(monitor)
+        graph_err = (graph.tmp / "launch.err").read_text()
         assert graph.launcher.returncode == 1
         assert graph.summary()["failed"] == ["recorder"]
     bag = tmp_path / "rt"
@@ -266,13 +274,22 @@ def test_a_recorder_sigkilled_in_a_real_time_graph_run_loses_at_most_a_quarter_s
     _readable_by_both(out)
     with AnyReader([out]) as reader:
         conns = [c for c in reader.connections if c.topic == "/suspension/state"]
-        last_ns = max(t for _, t, _ in reader.messages(connections=conns))
+        stamps = np.array(sorted(t for _, t, _ in reader.messages(connections=conns)))
         states = sum(c.msgcount for c in conns)
+    last_ns = int(stamps[-1])
     loss_s = (seen_ns - last_ns) * 1e-9
+    # the stall: whatever it lost is counted, live (the recorder's log) and by bag info
+    steps = np.diff(np.round(stamps / 1e6).astype(np.int64))
+    missing = int(np.sum(steps[steps > 1] - 1))
     print(f"recorder SIGKILL at state {seen_ns * 1e-9:.3f} s: recovered {states} states, "
-          f"lost {loss_s:.3f} s")
+          f"lost {loss_s:.3f} s; {missing} states missing after a {STALL_S} s SIGSTOP")
     assert states > 1000
     assert loss_s <= MAX_LOSS_S
+    assert bag_info(out)["lost_states"] == missing
+    if missing:
+        logged = [int(m) for m in re.findall(r"\((\d+) so far\)", graph_err)]
+        assert logged, graph_err[-3000:]
+        assert 0 < logged[-1] <= missing, (logged, missing)  # the log line is throttled
 
 
 def _mount_tmpfs(path: Path, size: str) -> str:
