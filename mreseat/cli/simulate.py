@@ -4,6 +4,10 @@
 
     mreseat simulate --excitation bell412-noise --controller skyhook --json
     mreseat simulate --excitation bump --controller passive --current 2 --csv out/run.csv
+    mreseat simulate --controller psofnn --save out/psofnn.npz   # then: mreseat report out/psofnn.npz
+
+``--save`` writes the time histories and the run's inputs to one ``.npz`` file (format:
+:mod:`mreseat_plant.simulation.saved`), which ``mreseat report`` reads.
 """
 
 from __future__ import annotations
@@ -58,6 +62,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help="fixed MRE evaluation frequency [Hz] (default: %(default)s)")
     parser.add_argument("--json", action="store_true", help="print one JSON document")
     parser.add_argument("--csv", metavar="OUT", help="write the time histories as CSV")
+    parser.add_argument("--save", metavar="RUN.npz",
+                        help="save the time histories and the run's inputs (for mreseat report)")
     parser.set_defaults(func=command)
 
 
@@ -88,6 +94,13 @@ def command(args: argparse.Namespace) -> int:
     if args.csv:
         path = result.to_csv(args.csv)
         print(f"wrote {path}", file=sys.stderr)
+    if args.save:
+        from mreseat_plant.simulation.saved import save_run
+
+        inputs = {key: getattr(args, key) for key in (
+            "excitation", "controller", "current", "duration", "fs", "seed", "discretisation",
+            "delay", "coil_tau", "coil_slew", "mre_frequency", "mre_freq")}
+        print(f"wrote {save_run(result, args.save, inputs)}", file=sys.stderr)
     doc = {
         "excitation": args.excitation,
         "controller": args.controller,
