@@ -31,6 +31,7 @@ SUBCOMMAND_MODULES: tuple[str, ...] = (
     "mreseat.cli.compare",
     "mreseat.cli.launch",  # the node graph
     "mreseat.cli.bag",
+    "mreseat.cli.report",
 )
 
 

@@ -4,7 +4,8 @@
 
     mreseat simulate --excitation bell412-noise --controller skyhook --json
     mreseat simulate --excitation bump --controller passive --current 2 --csv out/run.csv
-    mreseat simulate --controller psofnn --save out/psofnn.npz   # then: mreseat report out/psofnn.npz
+    mreseat simulate --controller psofnn --save out/psofnn.npz
+    mreseat report out/psofnn.npz
 
 ``--save`` writes the time histories and the run's inputs to one ``.npz`` file (format:
 :mod:`mreseat_plant.simulation.saved`), which ``mreseat report`` reads.

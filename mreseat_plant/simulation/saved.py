@@ -77,12 +77,12 @@ def save_run(result: SimulationResult, path: str | Path, inputs: dict[str, Any])
     document = {**inputs, "engine": result.engine, "excitation_name": result.excitation,
                 "controller_name": result.controller,
                 "mre_strain_limit": result.mre_strain_limit, "format": SAVED_RUN_FORMAT}
-    arrays = {name: np.asarray(values, dtype=np.float64)
+    arrays: dict[str, Any] = {name: np.asarray(values, dtype=np.float64)
               for name, values in result.columns().items()}
     try:
         p.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(p, inputs_json=np.array(json.dumps(document, allow_nan=False)),
-                            **arrays)
+        arrays["inputs_json"] = np.array(json.dumps(document, allow_nan=False))
+        np.savez_compressed(p, allow_pickle=False, **arrays)
     except OSError as err:
         msg = f"cannot write saved run {str(p)!r}: {err.strerror}"
         raise SimulationError(msg) from err
