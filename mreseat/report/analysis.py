@@ -137,9 +137,9 @@ def iso_method(iso: Iso2631Result) -> str:
 
 
 def _welch_segment(n: int, fs_hz: float) -> int:
-    """Welch segment: about 4 s (0.25 Hz resolution) but at least 8 segments' worth of data
-    halves it until the record holds >= 4 half-overlapping segments."""
-    nperseg = 1 << max(int(math.log2(4.0 * fs_hz)), 4)
+    """Welch segment: the power of 2 of at least 4 s (<= 0.25 Hz resolution), halved until
+    the record holds at least 4 half-overlapping segments."""
+    nperseg = 1 << max(math.ceil(math.log2(4.0 * fs_hz)), 4)
     while nperseg > 16 and n < 2.5 * nperseg:
         nperseg //= 2
     return nperseg

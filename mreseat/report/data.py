@@ -64,8 +64,10 @@ class RunData:
 
     @property
     def mean_current_a(self) -> float:
-        """Time mean of the measured current [A] (the model's operating point)."""
-        return float(np.mean(self.measured_current_a)) if self.measured_current_a.size else 0.0
+        """Time mean of the measured current over the run's steps [A] (the model's operating
+        point); sample 0 is the state before the first step, as in ``RunMetrics``."""
+        current = self.measured_current_a[1:]
+        return float(np.mean(current)) if current.size else 0.0
 
     @property
     def controller(self) -> str:
