@@ -18,7 +18,7 @@ Readings (docs/controllers.md):
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -260,8 +260,10 @@ def run_controller_comparison(excitations: dict[str, float] | None = None, *, se
                               config: SimulationConfig | None = None, bound_segments: int = 50,
                               parameters: PsoFnnParameters | None = None,
                               progress: Callable[[str], None] | None = None,
+                              skip: Collection[str] = (),
                               ) -> dict[str, dict[str, ControllerRun]]:
-    """Every registered controller on every excitation: ``{excitation: {controller: run}}``."""
+    """Every registered controller on every excitation: ``{excitation: {controller: run}}``
+    (the controllers named in ``skip`` are neither built nor run)."""
     from mreseat_plant.excitation.profiles import make_excitation
 
     out: dict[str, dict[str, ControllerRun]] = {}
@@ -270,6 +272,8 @@ def run_controller_comparison(excitations: dict[str, float] | None = None, *, se
         out[name] = {}
         for ctrl_name, factory in _comparison_controllers(ex, config, bound_segments,
                                                           parameters).items():
+            if ctrl_name in skip:
+                continue
             if progress is not None:
                 progress(f"{name} / {ctrl_name}")
             metrics, result = _run(ex, factory(), config)

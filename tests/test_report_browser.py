@@ -55,11 +55,13 @@ def test_report_renders_in_headless_chromium(tmp_path: Path,
                  "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     report = Path(doc["html"])
-    assert report == tmp_path / "out" / "report.html" and Path(doc["markdown"]).is_file()
+    assert report == tmp_path / "out" / "report.html"
+    assert Path(doc["markdown"]).is_file()
     assert doc["reference"] == "rig_passive"  # the passive 0 A run, though listed second
     assert [r["run"] for r in doc["runs"]] == ["offline_2A", "rig_passive"]
     html = report.read_text(encoding="utf-8")
-    assert "http://" not in html and "https://" not in html  # nothing to fetch
+    assert "http://" not in html
+    assert "https://" not in html
     errors: list[str] = []
     requests: list[str] = []
     with sync_api.sync_playwright() as playwright:
@@ -81,15 +83,18 @@ def test_report_renders_in_headless_chromium(tmp_path: Path,
     tables = {t["id"]: t for t in found["tables"]}
     assert set(tables) == {"runs", "iso", "comparison", "diagnostics-1"}, tables
     for table in found["tables"]:
-        assert table["size"][0] > 100 and table["size"][1] > 20, table
+        assert min(table["size"][0] - 100, table["size"][1] - 20) > 0, table
     assert tables["iso"]["rows"] == 6  # 2 runs x floor, seat, head
     assert tables["runs"]["rows"] == tables["comparison"]["rows"] == 2
     figures = {i["id"] for i in found["images"]}
     assert figures == {"time-0", "time-1", "bands", "transmissibility", "currents", "strain"}
     for image in found["images"]:
-        assert image["complete"] and image["natural"] > 300, image
-        assert image["size"][0] > 300 and image["size"][1] > 100, image
-    assert "abnormal finding" in found["flags"] and "WARN" in found["flags"]
+        assert image["complete"], image
+        assert image["natural"] > 300, image
+        assert min(image["size"][0] - 300, image["size"][1] - 100) > 0, image
+    assert "abnormal finding" in found["flags"]
+    assert "WARN" in found["flags"]
     assert "3 suspension/state messages lost" in found["flags"]
     shot = report.with_suffix(".png")
-    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 50_000
+    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert shot.stat().st_size > 50_000

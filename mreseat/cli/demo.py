@@ -11,8 +11,14 @@ simulated coil driver):
 3. the chapter 4 reproduction: Tables 4.3-4.5 side by side and the figures of ch. 4;
 4. the chapter 5 reproduction: Tables 5.3/5.4 side by side and the figures of section 5.6.
 
-Each stage's tables go to stdout (``--json``: one JSON list of comparison rows, the graph
-summary rows included); progress and figure paths go to stderr.
+On the terminal it tells its story in about 25 lines: what was run, the headline numbers
+(thesis vs ours for Tables 3.5, 4.5, 5.3 and 5.4; passive vs skyhook vs PSO-FNN vs the best
+causal law of the controller comparison on the Table 5.3 excitation), the deviations from
+the thesis one line each, and the path of the HTML report (``out/report.html``) that holds
+every table, the graph runs' ISO 2631-1 evaluation, diagnostics and figures, and the
+chapter 2-5 figures. ``--tables`` also prints every side-by-side table; ``--json`` prints
+one JSON list of all comparison rows instead (unchanged; no report unless ``--report``).
+Progress goes to stderr (tqdm, silent when stderr is not a terminal or under ``--json``).
 """
 
 from __future__ import annotations
@@ -22,10 +28,17 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from mreseat_core.comparison import ComparisonRow, format_rows, rows_to_json
 
 Stage = Callable[[argparse.Namespace], list[ComparisonRow]]
+DEFAULT_REPORT = Path("out/report.html")
+
+
+def _quiet(args: argparse.Namespace) -> bool:
+    """No progress bars: under --json or when stderr is not a terminal."""
+    return bool(args.json) or not sys.stderr.isatty()
 
 
 def _log(message: str) -> None:
@@ -33,13 +46,19 @@ def _log(message: str) -> None:
 
 
 def _chapter_2_3(args: argparse.Namespace) -> list[ComparisonRow]:
+    from tqdm import tqdm
+
     from mreseat_design.passive_figures import write_chapter_2_3_figures
     from mreseat_design.passive_table_3_5 import optimise_table_3_5, table_3_5_rows
 
-    designs = optimise_table_3_5(n_starts=args.starts, seed=args.seed)
+    with tqdm(total=8, desc="Table 3.5", unit="case", file=sys.stderr, leave=False,
+              disable=_quiet(args)) as bar:
+        designs = optimise_table_3_5(n_starts=args.starts, seed=args.seed,
+                                     progress=lambda label: bar.update(1))
     if args.figures:
         for path in write_chapter_2_3_figures(args.figures, designs):
             _log(f"  wrote {path}")
+            args.figure_paths.append(Path(path))
     return table_3_5_rows(designs)
 
 
@@ -47,10 +66,11 @@ def _chapter_4(args: argparse.Namespace) -> list[ComparisonRow]:
     from mreseat_design.mre_figures import write_chapter_4_figures
     from mreseat_design.mre_tables import reproduce_tables_4_3_to_4_5
 
-    rows = reproduce_tables_4_3_to_4_5(seed=args.seed, progress=True)
+    rows = reproduce_tables_4_3_to_4_5(seed=args.seed, progress=not _quiet(args))
     if args.figures:
         for path in write_chapter_4_figures(args.figures):
             _log(f"  wrote {path}")
+            args.figure_paths.append(Path(path))
     return rows
 
 
@@ -59,11 +79,12 @@ def _chapter_5(args: argparse.Namespace) -> list[ComparisonRow]:
     from mreseat_control.thesis_tables import format_thesis_layout, reproduce_tables_5_3_5_4
 
     rows = reproduce_tables_5_3_5_4(seed=args.seed)
-    if not args.json:
+    if args.tables:
         print(format_thesis_layout(rows) + "\n", flush=True)
     if args.figures:
         for path in write_section_5_6_figures(args.figures, seed=args.seed):
             _log(f"  wrote {path}")
+            args.figure_paths.append(Path(path))
     return rows
 
 
@@ -75,6 +96,7 @@ GRAPH_CONTROLLERS = ("passive", "skyhook", "psofnn")
 def _graph(args: argparse.Namespace) -> list[ComparisonRow]:
     """Run the default graph per controller in lock-step, record, read back, evaluate."""
     import numpy as np
+    from tqdm import tqdm
 
     from mreseat.launcher.demo import read_demo_bag, run_default_graph
     from mreseat_control.registry import make_controller
@@ -84,11 +106,15 @@ def _graph(args: argparse.Namespace) -> list[ComparisonRow]:
 
     rows: list[ComparisonRow] = []
     summary: list[str] = []
-    for name in GRAPH_CONTROLLERS:
+    bar = tqdm(GRAPH_CONTROLLERS, desc="graph runs", unit="run", file=sys.stderr, leave=False,
+               disable=_quiet(args))
+    for name in bar:
+        bar.set_postfix_str(name)
         bag = run_default_graph(args.bags, controller=name, duration_s=args.duration,
                                 seed=args.seed)
         _log(f"  {name}: recorded {bag}")
         recording = read_demo_bag(bag)
+        args.recordings.append((bag, recording))
         iso = evaluate(recording.head_accel_m_per_s2, recording.fs_hz, "Wk")
         offline = simulate(make_excitation("bell412-noise", args.duration, recording.fs_hz,
                                            args.seed),
@@ -110,7 +136,7 @@ def _graph(args: argparse.Namespace) -> list[ComparisonRow]:
         summary.append(f"  {name:8s} aw {iso.aw_m_s2:.4f} m/s^2  MTVV {iso.mtvv_m_s2:.4f} m/s^2"
                        f"  VDV {iso.vdv_m_s175:.4f} m/s^1.75  crest {iso.crest_factor:.2f}  "
                        f"{iso.comfort}  (bag {bag})")
-    if not args.json:
+    if args.tables:
         print("ISO 2631-1 summary of the head acceleration, recorded by the graph:\n"
               + "\n".join(summary) + "\n", flush=True)
     return rows
@@ -148,24 +174,78 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help="simulated seconds of each graph run (default: %(default)s)")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON list of all comparison rows")
+    parser.add_argument("--tables", action="store_true",
+                        help="also print every side-by-side table on the terminal")
+    parser.add_argument("--report", type=Path, default=None, metavar="FILE.html",
+                        help=(f"write the HTML report here (default: {DEFAULT_REPORT}; "
+                              "under --json only when given)"))
+    parser.add_argument("--no-report", dest="report", action="store_const", const=False,
+                        help="write no report")
     parser.set_defaults(func=command)
 
 
 def command(args: argparse.Namespace) -> int:
-    """Run the selected stages and print their side-by-side tables."""
+    """Run the selected stages; print the story (or the JSON rows) and write the report."""
+    from mreseat.cli.demo_report import best_causal_law, write_demo_report
+    from mreseat.cli.demo_story import deviation_lines, headline_lines
+
+    args.recordings = []
+    args.figure_paths = []
+    report: Path | None = (DEFAULT_REPORT if args.report is None and not args.json
+                           else args.report or None)
     all_rows: list[ComparisonRow] = []
+    ran: list[str] = []
+    start_all = time.perf_counter()
     for name, title, stage in STAGES:
         if args.only and name not in args.only:
             continue
         _log(f"== {title}")
-        if not args.json:
+        if args.tables:
             print(f"\n## {title}\n", flush=True)
         start = time.perf_counter()
         rows = stage(args)
         _log(f"   ({time.perf_counter() - start:.1f} s)")
+        ran.append(title)
         all_rows.extend(rows)
-        if not args.json:
+        if args.tables:
             print(format_rows(rows), flush=True)
+    if args.json and report is None:
+        print(rows_to_json(all_rows))
+        return 0
+    best = None
+    if not args.only or {"graph", "ch5"} & set(args.only):
+        _log("== Controller comparison on the Table 5.3 excitation (causal laws)")
+        best = best_causal_law(args.seed, quiet=_quiet(args))
+    figures = list(args.figure_paths)
+    written: Any = None
+    if report is not None:
+        written = write_demo_report(report, all_rows, args.recordings, figures, best,
+                                    ran=ran, seed=args.seed)
     if args.json:
         print(rows_to_json(all_rows))
+        return 0
+    out = sys.stdout
+    out.write(f"mreseat demo (seed {args.seed}, {time.perf_counter() - start_all:.0f} s), "
+              "on the embedded defaults (built-in occupant, isolator, Bell-412 profile):\n")
+    for title in ran:
+        out.write(f"  ran: {title}\n")
+    if best is not None:
+        out.write(f"  ran: the causal controllers on {best.excitation} (10 s), for the best "
+                  "law\n")
+    if args.recordings:
+        out.write(f"  bags: {', '.join(str(bag) for bag, _ in args.recordings)}\n")
+    out.write("\nHeadline numbers (thesis vs ours):\n")
+    out.writelines(f"  {line}\n" for line in headline_lines(all_rows, best))
+    deviations = deviation_lines(all_rows)
+    if deviations:
+        out.write("\nDeviations from the thesis:\n")
+        out.writelines(f"  - {line}\n" for line in deviations)
+    if written is not None:
+        bad = [f for f in written.content.flags if f.level != "NOTE"]
+        state = ("" if not written.content.runs else
+                 f"; {len(bad)} abnormal finding(s) flagged" if bad
+                 else "; no abnormal findings in the graph runs")
+        out.write(f"\nEvery table and figure{state}: {written.html}\n")
+    out.flush()
     return 0
+

@@ -92,8 +92,9 @@ def render_html(content: ReportContent, figures: list[Figure], extras: Extras | 
                 *, title: str = "mreseat report") -> str:
     """The whole page as a string."""
     tables = report_tables(content)
-    nav = [("flags", "Findings")] + [(a, t.title.split(" (")[0]) for a, t in tables[:3]]
-    nav += [("figures", "Figures")]
+    nav = [("flags", "Findings")] if content.runs else []
+    nav += [(a, t.title.split(" (")[0]) for a, t in tables[:3]]
+    nav += [("figures", "Figures")] if figures else []
     if any(a.startswith("diagnostics") for a, _ in tables):
         nav.append(("diagnostics", "Diagnostics"))
     if extras and (extras.tables or extras.figures or extras.summary):
@@ -104,11 +105,12 @@ def render_html(content: ReportContent, figures: list[Figure], extras: Extras | 
         '<meta name="viewport" content="width=device-width, initial-scale=1">',
         f"<title>{escape(title)}</title><style>{_CSS}</style></head><body><main>",
         f"<h1>{escape(title)}</h1>",
-        f'<p class="sub">{len(content.runs)} run(s): '
-        f"{escape(', '.join(r.label for r in content.runs))}. Generated "
+        f'<p class="sub">{len(content.runs)} run(s)'
+        f"{': ' if content.runs else ''}{escape(', '.join(r.label for r in content.runs))}. "
+        "Generated "
         f"{_dt.datetime.now(_dt.UTC).strftime('%Y-%m-%d %H:%M UTC')} by mreseat report.</p>",
         "<nav>" + "".join(f'<a href="#{a}">{escape(t)}</a>' for a, t in nav) + "</nav>",
-        _flags(content),
+        _flags(content) if content.runs else "",
     ]
     if extras and extras.summary:
         parts.append('<ul class="summary">' + "".join(f"<li>{escape(s)}</li>"
@@ -121,7 +123,7 @@ def render_html(content: ReportContent, figures: list[Figure], extras: Extras | 
             parts.append('<div id="diagnostics"></div>')
             diag_open = True
         parts.append(_table(anchor, table))
-    if not diag_open:
+    if not diag_open and figures:
         parts.append('<h2 id="figures">Figures</h2>')
         parts += [_figure(f.figure_id, f.title, f.caption, f.png) for f in figures]
     if extras and (extras.tables or extras.figures):

@@ -31,16 +31,19 @@ def render_markdown(content: ReportContent, figure_links: list[tuple[str, str]],
                     extras: Extras | None = None, *, title: str = "mreseat report") -> str:
     """The summary as Markdown; ``figure_links``: ``(title, relative path)`` per figure."""
     lines = [f"# {title}", ""]
-    bad = [f for f in content.flags if f.level != "NOTE"]
-    lines.append(f"**{len(bad)} abnormal finding(s).**" if bad else "**No abnormal findings.**")
-    lines += [f"- {f.level} {f.run}: {f.text}" for f in content.flags]
-    lines.append("")
+    if content.runs:
+        bad = [f for f in content.flags if f.level != "NOTE"]
+        lines.append(f"**{len(bad)} abnormal finding(s).**" if bad
+                     else "**No abnormal findings.**")
+        lines += [f"- {f.level} {f.run}: {f.text}" for f in content.flags]
+        lines.append("")
     if extras and extras.summary:
         lines += [f"- {s}" for s in extras.summary] + [""]
     for _, table in report_tables(content):
         lines += _table(table)
-    lines += ["## Figures", ""]
-    lines += [f"![{t}]({path})" for t, path in figure_links] + [""]
+    if figure_links:
+        lines += ["## Figures", ""]
+        lines += [f"![{t}]({path})" for t, path in figure_links] + [""]
     if extras:
         for table in extras.tables:
             lines += _table(table)

@@ -36,7 +36,9 @@ def runs_table(content: ReportContent) -> ExtraTable:
 
 def report_tables(content: ReportContent) -> list[tuple[str, ExtraTable]]:
     """``(anchor, table)`` of the runs, the ISO 2631-1 values, the comparison, and the
-    diagnostics of each run that has them, in page order."""
+    diagnostics of each run that has them, in page order (none without runs)."""
+    if not content.runs:
+        return []
     iso_rows = tuple(
         (row.run, row.channel, fmt(row.iso.aw_m_s2), fmt(row.iso.mtvv_m_s2),
          fmt(row.iso.vdv_m_s175), f"{row.iso.crest_factor:.2f}", f"{row.iso.mtvv_ratio:.2f}",

@@ -48,7 +48,8 @@ def _writable(out_dir: Path) -> None:
 def write_report(runs: Sequence[RunData], out_dir: str | Path, *,
                  reference: Reference = "passive", extras: Extras | None = None,
                  title: str = "mreseat report", html_name: str = "report.html") -> WrittenReport:
-    """Analyse ``runs`` and write the HTML page and the Markdown summary into ``out_dir``.
+    """Analyse ``runs`` and write the HTML page and the Markdown summary into ``out_dir``
+    (no runs: a page of ``extras`` only).
 
     Raises
     ------
@@ -59,8 +60,12 @@ def write_report(runs: Sequence[RunData], out_dir: str | Path, *,
     """
     out = Path(out_dir)
     _writable(out)
-    content = analyse(runs, reference=reference)
-    figures = draw_figures(content)
+    if runs:
+        content = analyse(runs, reference=reference)
+        figures = draw_figures(content)
+    else:  # a page of extras only (the demo without its graph stage)
+        content = ReportContent((), (), (), "", (), (), {})
+        figures = []
     if extras:
         missing = [str(f.path) for f in extras.figures if not f.path.is_file()]
         if missing:
