@@ -26,15 +26,27 @@ def test_demo_json_rows_of_tables_3_5_and_5_3(capsys: pytest.CaptureFixture[str]
     assert 0.0 < passive["ours"] < 1.0
 
 
-def test_demo_writes_figures(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:  # type: ignore[no-untyped-def]
-    assert main(["demo", "--only", "ch2-3", "--starts", "1", "--figures", str(tmp_path)]) == 0
+def test_demo_writes_figures_and_tells_its_story(  # type: ignore[no-untyped-def]
+        tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    report = tmp_path / "out" / "report.html"
+    assert main(["demo", "--only", "ch2-3", "--starts", "1", "--figures", str(tmp_path),
+                 "--report", str(report)]) == 0
     out = capsys.readouterr().out
-    assert "Chapters 2-3" in out
-    assert "1997 case 4" in out
+    lines = out.splitlines()
+    assert len(lines) <= 30
+    assert "ran: Chapters 2-3" in out
+    table_3_5 = next(line for line in lines if "Table 3.5  optimal passive seat, 8 cases" in line)
+    assert "c_s within" in table_3_5
+    assert any(line.strip().startswith("- Table 3.5 objective F") for line in lines)
+    assert lines[-1].endswith(str(report))
     pngs = sorted(p.name for p in tmp_path.glob("*.png"))
     assert "fig3_10_floor_to_head.png" in pngs
     assert "fig2_2_sth.png" in pngs
     assert all((tmp_path / name).stat().st_size > 10_000 for name in pngs)
+    html = report.read_text(encoding="utf-8")
+    assert html.count("data:image/png;base64,") == len(pngs)  # every figure, embedded
+    assert "1997 case 4" in html  # the full Table 3.5 is in the report
+
 
 
 @pytest.mark.ros

@@ -215,12 +215,18 @@ def command(args: argparse.Namespace) -> int:
     best = None
     if not args.only or {"graph", "ch5"} & set(args.only):
         _log("== Controller comparison on the Table 5.3 excitation (causal laws)")
+        start = time.perf_counter()
         best = best_causal_law(args.seed, quiet=_quiet(args))
+        _log(f"   ({time.perf_counter() - start:.1f} s)")
+        ran.append(f"Causal controllers on {best.excitation} (10 s): the best law")
     figures = list(args.figure_paths)
     written: Any = None
     if report is not None:
+        start = time.perf_counter()
         written = write_demo_report(report, all_rows, args.recordings, figures, best,
                                     ran=ran, seed=args.seed)
+        _log(f"== Report: wrote {written.html} and {written.markdown} "
+             f"({time.perf_counter() - start:.1f} s)")
     if args.json:
         print(rows_to_json(all_rows))
         return 0
@@ -229,9 +235,6 @@ def command(args: argparse.Namespace) -> int:
               "on the embedded defaults (built-in occupant, isolator, Bell-412 profile):\n")
     for title in ran:
         out.write(f"  ran: {title}\n")
-    if best is not None:
-        out.write(f"  ran: the causal controllers on {best.excitation} (10 s), for the best "
-                  "law\n")
     if args.recordings:
         out.write(f"  bags: {', '.join(str(bag) for bag, _ in args.recordings)}\n")
     out.write("\nHeadline numbers (thesis vs ours):\n")
