@@ -8,6 +8,7 @@ of 9 for the method; a bag written with rosbags, not by mreseat, for the finding
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -90,6 +91,20 @@ def test_saved_run_round_trip_and_refusals(tmp_path: Path) -> None:
         load_saved_run(foreign)
     with pytest.raises(ConfigError, match="is a file; expected a rosbag2 directory"):
         load_run(_touch(tmp_path / "a.csv"))
+
+
+def test_simulate_save_writes_what_the_json_reports(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "sky.npz"
+    assert main(["simulate", "--controller", "skyhook", "--duration", "2", "--save", str(path),
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    run = load_run(path)
+    assert run.inputs["controller"] == "skyhook"
+    assert run.inputs["engine"] == doc["engine"]
+    head = evaluate(run.head_accel_m_per_s2, run.fs_hz)
+    assert head.aw_m_s2 == pytest.approx(doc["metrics"]["head_aw_m_s2"], rel=1e-12)
+    assert run.mean_current_a == pytest.approx(doc["metrics"]["mean_current_a"], rel=1e-12)
 
 
 def _touch(path: Path) -> Path:
