@@ -196,7 +196,8 @@ def design_isolator(
     if progress:
         from tqdm import tqdm
 
-        pbar = tqdm(total=maxiter, desc="isolator DE", file=sys.stderr, leave=False)
+        pbar = tqdm(total=maxiter, desc="isolator DE", file=sys.stderr, leave=False,
+                    disable=None)
 
     def tick(intermediate_result: OptimizeResult) -> None:
         if pbar is not None:

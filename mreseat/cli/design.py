@@ -64,7 +64,7 @@ def command_passive(args: argparse.Namespace) -> int:
     from mreseat_design.passive_table_3_5 import optimise_table_3_5, table_3_5_rows
 
     with tqdm(total=8, desc="Table 3.5", unit="case", file=sys.stderr,
-              disable=None) as bar:
+              disable=True if args.json else None) as bar:
         designs = optimise_table_3_5(n_starts=args.starts, seed=args.seed,
                                      progress=lambda _label: bar.update())
     write_rows(table_3_5_rows(designs), as_json=args.json, stream=sys.stdout)

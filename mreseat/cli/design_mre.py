@@ -84,7 +84,7 @@ def _isolator_file(res: ChapterFourResults, from_optimum: bool) -> IsolatorFile:
 
 def command(args: argparse.Namespace) -> int:
     """Run both designs, print the rows, write figures and optionally the isolator file."""
-    res = chapter_4_results(seed=args.seed, de_maxiter=args.maxiter)
+    res = chapter_4_results(seed=args.seed, de_maxiter=args.maxiter, progress=not args.json)
     write_rows(rows_from_results(res), as_json=args.json, stream=sys.stdout)
     if not args.no_figures:
         for path in write_chapter_4_figures(args.figures):

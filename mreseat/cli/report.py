@@ -49,7 +49,8 @@ def command(args: argparse.Namespace) -> int:
     """Write the report; exit 0 (findings are reported, not failures)."""
     from mreseat.report import report_paths
 
-    written = report_paths(args.runs, args.out, reference=args.against)
+    written = report_paths(args.runs, args.out, reference=args.against,
+                           progress=not args.json)
     content = written.content
     if args.json:
         print(strict_json({

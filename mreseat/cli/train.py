@@ -74,7 +74,7 @@ def command_psofnn(args: argparse.Namespace) -> int:
                               pso=PsoOptions(n_particles=args.particles,
                                              n_iterations=args.iterations))
     with tqdm(total=args.iterations, desc="PSO-FLC", unit="iter", file=sys.stderr,
-              disable=None) as bar:
+              disable=True if args.json else None) as bar:
         def progress(iteration: int, best: float) -> None:
             bar.set_postfix(best_rms_m_s2=f"{best:.5f}")
             bar.update(1)

@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -93,9 +94,13 @@ def write_report(runs: Sequence[RunData], out_dir: str | Path, *,
 
 
 def report_paths(paths: Sequence[str | Path], out_dir: str | Path, *,
-                 reference: Reference = "passive") -> WrittenReport:
-    """Load each RUN (:func:`~mreseat.report.data.load_run`) and :func:`write_report`."""
-    runs = [load_run(p) for p in paths]
+                 reference: Reference = "passive", progress: bool = False) -> WrittenReport:
+    """Load each RUN (:func:`~mreseat.report.data.load_run`) and :func:`write_report`
+    (``progress``: a tqdm bar over the runs on stderr, silent off a terminal)."""
+    from tqdm import tqdm
+
+    runs = [load_run(p) for p in tqdm(paths, desc="reading runs", unit="run", file=sys.stderr,
+                                      leave=False, disable=None if progress else True)]
     labels = [r.label for r in runs]
     if len(set(labels)) != len(labels):  # two runs of the same name: number them
         runs = [load_run(p, label=f"{i + 1}: {r.label}") for i, (p, r) in

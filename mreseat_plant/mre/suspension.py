@@ -449,7 +449,7 @@ def design_springs(
     if progress:
         from tqdm import tqdm
 
-        pbar = tqdm(total=maxiter, desc="spring DE", file=sys.stderr, leave=False)
+        pbar = tqdm(total=maxiter, desc="spring DE", file=sys.stderr, leave=False, disable=None)
 
     def tick(intermediate_result: OptimizeResult) -> None:
         if pbar is not None:

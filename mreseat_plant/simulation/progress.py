@@ -30,5 +30,5 @@ def progress_bar(total: int, *, enabled: bool) -> ProgressBar | None:
     from tqdm import tqdm
 
     bar: ProgressBar = tqdm(total=total, file=sys.stderr, desc="simulate", unit="step",
-                            mininterval=0.5)
+                            mininterval=0.5, disable=None)  # silent off a terminal
     return bar
