@@ -53,8 +53,12 @@ def _chapter_2_3(args: argparse.Namespace) -> list[ComparisonRow]:
 
     with tqdm(total=8, desc="Table 3.5", unit="case", file=sys.stderr, leave=False,
               disable=_quiet(args)) as bar:
-        designs = optimise_table_3_5(n_starts=args.starts, seed=args.seed,
-                                     progress=lambda label: bar.update(1))
+
+        def tick(label: str) -> None:
+            bar.set_postfix_str(label)
+            bar.update(1)
+
+        designs = optimise_table_3_5(n_starts=args.starts, seed=args.seed, progress=tick)
     if args.figures:
         for path in write_chapter_2_3_figures(args.figures, designs):
             _log(f"  wrote {path}")

@@ -18,6 +18,7 @@ VDV / (a_w T^1/4) > 1.75.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -258,7 +259,7 @@ def _flags(run: RunData, rows: list[dict[str, str]], head: Iso2631Result) -> lis
     return flags
 
 
-def analyse(runs: list[RunData] | tuple[RunData, ...], *,
+def analyse(runs: Sequence[RunData], *,
             reference: Reference = "passive") -> ReportContent:
     """The content of the report of ``runs`` (``reference``: the run the others are compared
     with: ``"passive"`` = the first passive 0 A run, else the first run).
