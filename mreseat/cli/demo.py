@@ -61,7 +61,6 @@ def _chapter_2_3(args: argparse.Namespace) -> list[ComparisonRow]:
         designs = optimise_table_3_5(n_starts=args.starts, seed=args.seed, progress=tick)
     if args.figures:
         for path in write_chapter_2_3_figures(args.figures, designs):
-            _log(f"  wrote {path}")
             args.figure_paths.append(Path(path))
     return table_3_5_rows(designs)
 
@@ -73,7 +72,6 @@ def _chapter_4(args: argparse.Namespace) -> list[ComparisonRow]:
     rows = reproduce_tables_4_3_to_4_5(seed=args.seed, progress=not _quiet(args))
     if args.figures:
         for path in write_chapter_4_figures(args.figures):
-            _log(f"  wrote {path}")
             args.figure_paths.append(Path(path))
     return rows
 
@@ -87,7 +85,6 @@ def _chapter_5(args: argparse.Namespace) -> list[ComparisonRow]:
         print(format_thesis_layout(rows) + "\n", flush=True)
     if args.figures:
         for path in write_section_5_6_figures(args.figures, seed=args.seed):
-            _log(f"  wrote {path}")
             args.figure_paths.append(Path(path))
     return rows
 
@@ -116,7 +113,6 @@ def _graph(args: argparse.Namespace) -> list[ComparisonRow]:
         bar.set_postfix_str(name)
         bag = run_default_graph(args.bags, controller=name, duration_s=args.duration,
                                 seed=args.seed)
-        _log(f"  {name}: recorded {bag}")
         recording = read_demo_bag(bag)
         args.recordings.append((bag, recording))
         iso = evaluate(recording.head_accel_m_per_s2, recording.fs_hz, "Wk")
@@ -203,12 +199,11 @@ def command(args: argparse.Namespace) -> int:
     for name, title, stage in STAGES:
         if args.only and name not in args.only:
             continue
-        _log(f"== {title}")
         if args.tables:
             print(f"\n## {title}\n", flush=True)
         start = time.perf_counter()
         rows = stage(args)
-        _log(f"   ({time.perf_counter() - start:.1f} s)")
+        _log(f"== {title} ({time.perf_counter() - start:.1f} s)")
         ran.append(title)
         all_rows.extend(rows)
         if args.tables:
@@ -218,10 +213,10 @@ def command(args: argparse.Namespace) -> int:
         return 0
     best = None
     if not args.only or {"graph", "ch5"} & set(args.only):
-        _log("== Controller comparison on the Table 5.3 excitation (causal laws)")
         start = time.perf_counter()
         best = best_causal_law(args.seed, quiet=_quiet(args))
-        _log(f"   ({time.perf_counter() - start:.1f} s)")
+        _log(f"== Causal controllers on {best.excitation} "
+             f"({time.perf_counter() - start:.1f} s)")
         ran.append(f"Causal controllers on {best.excitation} (10 s): the best law")
     figures = list(args.figure_paths)
     written: Any = None
@@ -229,8 +224,8 @@ def command(args: argparse.Namespace) -> int:
         start = time.perf_counter()
         written = write_demo_report(report, all_rows, args.recordings, figures, best,
                                     ran=ran, seed=args.seed)
-        _log(f"== Report: wrote {written.html} and {written.markdown} "
-             f"({time.perf_counter() - start:.1f} s)")
+        _log(f"== Report: {written.html}, {written.markdown}, "
+             f"{len(figures)} figures from {args.figures} ({time.perf_counter() - start:.1f} s)")
     if args.json:
         print(rows_to_json(all_rows))
         return 0
