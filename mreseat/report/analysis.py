@@ -48,9 +48,10 @@ FAULT_COUNTERS = (
     "rejected_floor_samples", "silences_coil_driver", "silences_controller",
     "silences_excitation", "over_limit_currents", "lost_states", "state_gaps", "bad_stamps",
     "rejected_commands", "out_of_range_commands", "non_finite_commands", "malformed_commands",
-    "held_currents", "held_commands",
+    "held_currents", "held_commands", "missing_commands",
 )
-"""``/diagnostics`` counters of the nodes that are 0 in a healthy run."""
+"""``/diagnostics`` counters of the nodes that are 0 in a healthy run (and every
+``<input>_rate_limited``: messages dropped over an input's rate)."""
 
 Reference = Literal["first", "passive"]
 
@@ -205,7 +206,9 @@ def _diagnostic_rows(run: RunData) -> list[dict[str, str]]:
     rows = []
     for node, last in last_by_node(list(run.diagnostics)).items():
         v = last.values
-        faults = {key: v[key] for key in FAULT_COUNTERS if v.get(key, "0") not in ("0", "")}
+        faults = {key: value for key, value in v.items()
+                  if (key in FAULT_COUNTERS or key.endswith("_rate_limited"))
+                  and value not in ("0", "")}
 
         def ms(key: str, values: dict[str, str] = v) -> str:
             try:
