@@ -66,9 +66,14 @@ def band_range_hz(duration_s: float, fs_hz: float) -> tuple[float, float]:
 
 
 def _octave_ticks(ax: Any, low_hz: float, high_hz: float) -> None:
+    _log_ticks(ax, (0.5, 1, 2, 4, 8, 16, 31.5, 63), low_hz, high_hz)
+
+
+def _log_ticks(ax: Any, candidates: tuple[float, ...], low_hz: float, high_hz: float) -> None:
+    """Plain-number ticks on a log frequency axis (no 2x10^0 labels)."""
     from matplotlib.ticker import FixedLocator, NullLocator
 
-    ticks = [f for f in (0.5, 1, 2, 4, 8, 16, 31.5, 63) if low_hz <= f <= high_hz * 1.01]
+    ticks = [f for f in candidates if low_hz <= f <= high_hz * 1.01]
     ax.xaxis.set_major_locator(FixedLocator(ticks))
     ax.xaxis.set_minor_locator(NullLocator())
     ax.set_xticklabels([f"{f:g}" for f in ticks])
@@ -131,6 +136,8 @@ def _bands(runs: tuple[RunData, ...]) -> Figure:
 
 def _transmissibility(content: ReportContent) -> Figure:
     plt = _pyplot()
+    f_low = min(float(tr.freq_hz[0]) for tr in content.transmissibility)
+    f_high = max(float(tr.freq_hz[-1]) for tr in content.transmissibility)
     fig, axes = plt.subplots(1, 2, figsize=(12, 4), sharey=True, layout="constrained")
     for ax, name in zip(axes, ("seat", "head"), strict=True):
         for i, tr in enumerate(content.transmissibility):
@@ -143,6 +150,7 @@ def _transmissibility(content: ReportContent) -> Figure:
                     lw=0.8, ls=":", label="model, G'(f), G''(f)")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        _log_ticks(ax, (0.5, 1, 2, 5, 10, 20, 40), f_low, f_high)
         ax.set_xlabel("frequency [Hz]")
         ax.set_title(f"floor to {name}", fontsize=9)
         ax.grid(alpha=0.3, which="both")
