@@ -19,6 +19,13 @@ them uninitialised) and are not compared. A message in any other layout (another
 with its checks and errors. Equality with ``serialize_message`` / ``deserialize_message``
 is tested in ``tests/test_msgs_contract.py``.
 
+The accelerometer topics (``floor/accel``, ``seat/accel``, ``head/accel``, one
+``geometry_msgs/AccelStamped`` each per step) are packed by :func:`accel_to_cdr`: stamp at
+0/4, ``frame_id`` at 8 (count, characters, NUL), then the six doubles of ``accel`` (linear
+x, y, z, angular x, y, z) 8-aligned: 24 bytes after the encapsulation header for the
+graph's four- and five-letter frames, 76 bytes in all. rclpy's serialization of a reused
+message object took most of the plant's publishing time for these three topics.
+
 The ``floor/trajectory`` chunks (:func:`floor_chunk_to_cdr`, :func:`floor_chunk_from_cdr`)
 are packed and parsed with numpy over the same kind of layout table, computed once per
 chunk length: rclpy's (de)serialisation of a 50-point chunk would stall the plant's loop
@@ -44,6 +51,7 @@ from functools import lru_cache
 from typing import Final, Literal, TypeAlias
 
 import numpy as np
+from geometry_msgs.msg import AccelStamped
 from numpy.typing import NDArray
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64
@@ -54,6 +62,7 @@ from mreseat_core.interfaces import Measurement
 from mreseat_msgs_py.conversions import (
     FloorChunk,
     SuspensionState,
+    accel_to_msg,
     current_from_msg,
     end_of_run_to_msg,
     floor_chunk_from_msg,
@@ -69,6 +78,7 @@ __all__ = [
     "WIRE_FALLBACK_REASON",
     "WIRE_PATH",
     "WirePath",
+    "accel_to_cdr",
     "current_from_cdr",
     "current_to_cdr",
     "end_of_run_to_cdr",
@@ -244,6 +254,46 @@ def current_from_cdr(data: bytes) -> float:
             msg = f"coil current message of {len(data)} bytes cannot be deserialised: {err}"
             raise MessageError(msg) from err
     return current_from_msg(Float64(data=value)) if not math.isfinite(value) else value
+
+
+_ACCEL_STAMP = struct.Struct("<iI")
+_ACCEL_VALUES = struct.Struct("<6d")
+
+
+@lru_cache(maxsize=16)
+def _accel_frame(frame_id: str) -> bytes:
+    """The bytes of ``header.frame_id`` and the padding before ``accel`` (constant per
+    frame)."""
+    text = frame_id.encode() + b"\x00"
+    end = 8 + 4 + len(text)
+    return struct.pack("<I", len(text)) + text + bytes(-end % 8)
+
+
+def accel_to_cdr(stamp_ns: int, frame_id: str, accel_m_per_s2: float) -> bytes:
+    """Serialized :func:`~mreseat_msgs_py.conversions.accel_to_msg`: the vertical
+    acceleration [m/s^2] in ``accel.linear.z``, stamped ``stamp_ns`` [ns]."""
+    if not _STRUCT:
+        return bytes(serialize_message(accel_to_msg(stamp_ns, frame_id, accel_m_per_s2)))
+    sec, nanosec = divmod(int(stamp_ns), _NS)
+    return b"".join((b"\x00\x01\x00\x00", _ACCEL_STAMP.pack(sec, nanosec),
+                     _accel_frame(frame_id),
+                     _ACCEL_VALUES.pack(0.0, 0.0, float(accel_m_per_s2), 0.0, 0.0, 0.0)))
+
+
+def _accel_problem() -> str:
+    """Why :func:`accel_to_cdr`'s layout is not rclpy's ('' if it is)."""
+    reference = accel_to_msg(1_500_000_007, "seat", -1.25)
+    ours = b"".join((b"\x00\x01\x00\x00", _ACCEL_STAMP.pack(1, 500_000_007),
+                     _accel_frame("seat"), _ACCEL_VALUES.pack(0.0, 0.0, -1.25, 0.0, 0.0, 0.0)))
+    theirs = bytes(serialize_message(reference))
+    try:
+        back = deserialize_message(ours, AccelStamped)
+    except Exception as err:
+        return f"the packed AccelStamped does not deserialize: {err}"
+    if len(theirs) != len(ours) or back != reference:
+        return (f"serialized geometry_msgs/AccelStamped is {theirs.hex()}; expected the "
+                f"{len(ours)}-byte little-endian CDR of this module")
+    return ""
 
 
 # --- floor/trajectory chunks ----------------------------------------------------------------
@@ -442,6 +492,8 @@ def _wire_path() -> tuple[WirePath, str]:
         _floor_layout(1)
     except ParameterError as err:
         return "rclpy", str(err)
+    if problem := _accel_problem():
+        return "rclpy", problem
     return "struct", ""
 
 

@@ -528,3 +528,29 @@ def test_wire_path_falls_back_when_rclpy_serializes_otherwise(
     path, reason = wire._wire_path()
     assert path == "rclpy"
     assert "serialized std_msgs/Float64 is 0007" in reason
+
+
+def test_wire_accel_equals_rclpy_serialization(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``accel_to_cdr`` (the plant's floor/seat/head accel) against rclpy: the same bytes
+    for the contract's frames, the same message for any frame_id length (the padding
+    before ``accel`` moves), and rclpy's bytes on the fallback path."""
+    from geometry_msgs.msg import AccelStamped
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    from mreseat_msgs_py import wire
+
+    rng = np.random.default_rng(14)
+    for stamp_ns in (0, 1, 999_999_999, 1_000_000_000, 2_000_000_007, 86_400_000_000_001):
+        value = float(rng.normal(0.0, 3.0))
+        for spec in (TOPICS["floor/accel"], TOPICS["seat/accel"], TOPICS["head/accel"]):
+            reference = conv.accel_to_msg(stamp_ns, spec.frame_id, value)
+            ours = wire.accel_to_cdr(stamp_ns, spec.frame_id, value)
+            assert ours == bytes(serialize_message(reference)), spec.name
+        for frame in ("", "a", "abcdefg", "abcdefgh", "rig1/seat_imu"):
+            reference = conv.accel_to_msg(stamp_ns, frame, value)
+            back = deserialize_message(wire.accel_to_cdr(stamp_ns, frame, value), AccelStamped)
+            assert back == reference, frame
+            assert conv.accel_from_msg(back) == (stamp_ns, value)
+    monkeypatch.setattr(wire, "_STRUCT", False)
+    assert wire.accel_to_cdr(5, "head", -2.5) == bytes(
+        serialize_message(conv.accel_to_msg(5, "head", -2.5)))

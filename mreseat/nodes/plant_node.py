@@ -88,10 +88,8 @@ from mreseat_core.errors import ConfigError, MessageError, ParameterError
 from mreseat_core.strict_json import strict_json
 from mreseat_msgs_py.conversions import (
     SuspensionState,
-    accel_to_msg,
     clock_to_msg,
     current_limit_from_msg,
-    fill_accel_msg,
     fill_clock_msg,
 )
 from mreseat_msgs_py.qos import qos_profile
@@ -109,6 +107,7 @@ from mreseat_msgs_py.topics import (
 from mreseat_msgs_py.wire import (
     WIRE_FALLBACK_REASON,
     WIRE_PATH,
+    accel_to_cdr,
     current_from_cdr,
     end_of_run_to_cdr,
     floor_message_from_cdr,
@@ -120,6 +119,9 @@ if TYPE_CHECKING:
 
 __all__ = ["PlantNode", "PlantNodeParameters", "build_stepper", "create_node", "main",
            "state_cdr_from_outputs", "state_from_outputs"]
+
+_ACCEL_FRAMES = (FLOOR_ACCEL.frame_id, SEAT_ACCEL.frame_id, HEAD_ACCEL.frame_id)
+"""``header.frame_id`` of ``floor/accel``, ``seat/accel``, ``head/accel`` (the contract's)."""
 
 def state_from_outputs(outputs: StepOutputs, stamp_ns: int) -> SuspensionState:
     """The ``suspension/state`` content of one :class:`StepOutputs` (no arithmetic).
@@ -201,8 +203,6 @@ class PlantNode(ManagedGraphNode):
             self.create_publisher(AccelStamped, spec.name, qos_profile(spec))
             for spec in (FLOOR_ACCEL, SEAT_ACCEL, HEAD_ACCEL)
         ] if p.publish_sensor_topics else []
-        # One message object per publisher, refilled every step (publish serializes at once).
-        self._accel_msgs = tuple(accel_to_msg(0, frame, 0.0) for frame in ("floor", "seat", "head"))
         self._clock_msg = clock_to_msg(0)
         self._clock_pub = (self.create_publisher(Clock, CLOCK.name, qos_profile(CLOCK))
                            if p.publish_clock and not realtime else None)
@@ -418,11 +418,11 @@ class PlantNode(ManagedGraphNode):
             self._clock_pub.publish(fill_clock_msg(self._clock_msg, stamp_ns))
         self._state_pub.publish(state_cdr_from_outputs(outputs, stamp_ns, self._joints))
         if self._accel_pubs:
-            (floor_pub, seat_pub, head_pub), (floor_msg, seat_msg, head_msg) = (
-                self._accel_pubs, self._accel_msgs)
-            floor_pub.publish(fill_accel_msg(floor_msg, stamp_ns, outputs.floor.accel_m_per_s2))
-            seat_pub.publish(fill_accel_msg(seat_msg, stamp_ns, outputs.seat_accel_m_per_s2))
-            head_pub.publish(fill_accel_msg(head_msg, stamp_ns, outputs.head_accel_m_per_s2))
+            floor_pub, seat_pub, head_pub = self._accel_pubs
+            floor_frame, seat_frame, head_frame = _ACCEL_FRAMES
+            floor_pub.publish(accel_to_cdr(stamp_ns, floor_frame, outputs.floor.accel_m_per_s2))
+            seat_pub.publish(accel_to_cdr(stamp_ns, seat_frame, outputs.seat_accel_m_per_s2))
+            head_pub.publish(accel_to_cdr(stamp_ns, head_frame, outputs.head_accel_m_per_s2))
 
     # ------------------------------------------------------------------ ending
     def _on_finish(self, error: str) -> None:

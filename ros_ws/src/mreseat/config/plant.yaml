@@ -14,6 +14,6 @@
     command_timeout_s: 2.0     # lock-step: no reply for this wall time [s] ends the run, naming the silent node
     publish_clock: true        # /clock in lock-step mode
     clock_period_steps: 10     # /clock every 10 steps (100 Hz simulated time)
-    publish_sensor_topics: false  # floor/accel, seat/accel, head/accel every step (suspension/state has them)
+    publish_sensor_topics: true   # floor/accel, seat/accel, head/accel every step (what a viewer plots)
     wait_for_recorder: false
     diagnostics_period_s: 1.0
