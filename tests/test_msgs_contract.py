@@ -532,7 +532,7 @@ def test_wire_path_falls_back_when_rclpy_serializes_otherwise(
 
 def test_wire_accel_equals_rclpy_serialization(monkeypatch: pytest.MonkeyPatch) -> None:
     """``accel_to_cdr`` (the plant's floor/seat/head accel) against rclpy: the same bytes
-    for the contract's frames, the same message for any frame_id length (the padding
+    (padding aside) for the contract's frames, the same message for any frame_id length (the padding
     before ``accel`` moves), and rclpy's bytes on the fallback path."""
     from geometry_msgs.msg import AccelStamped
     from rclpy.serialization import deserialize_message, serialize_message
@@ -545,7 +545,12 @@ def test_wire_accel_equals_rclpy_serialization(monkeypatch: pytest.MonkeyPatch) 
         for spec in (TOPICS["floor/accel"], TOPICS["seat/accel"], TOPICS["head/accel"]):
             reference = conv.accel_to_msg(stamp_ns, spec.frame_id, value)
             ours = wire.accel_to_cdr(stamp_ns, spec.frame_id, value)
-            assert ours == bytes(serialize_message(reference)), spec.name
+            theirs = bytes(serialize_message(reference))
+            # every byte but the padding before accel (rclpy leaves it uninitialised)
+            pad = 4 + 12 + len(spec.frame_id) + 1
+            assert len(ours) == len(theirs) == 76, spec.name
+            assert ours[:pad] == theirs[:pad], spec.name
+            assert ours[28:] == theirs[28:], spec.name
         for frame in ("", "a", "abcdefg", "abcdefgh", "rig1/seat_imu"):
             reference = conv.accel_to_msg(stamp_ns, frame, value)
             back = deserialize_message(wire.accel_to_cdr(stamp_ns, frame, value), AccelStamped)

@@ -47,8 +47,9 @@ checks that its parent is the launcher (``MRESEAT_PARENT_PID``).
 Single-process mode builds every node in one rclpy context and spins them on one
 ``EventsExecutor`` (intra-process DDS, faster than the hops between processes); a stop calls
 every node's fail-safe at once in that process, then drains the recorder
-(:func:`~mreseat.runtime.spin.spin_nodes`). ``executable`` entities still run as their own
-processes, started before the nodes and stopped after them.
+(:func:`~mreseat.runtime.spin.spin_nodes`). ``executable`` entities and the live view's
+bridge (:data:`OWN_PROCESS_EXECUTABLES`: its callbacks off the loop's executor) still run as
+their own processes, started before the nodes and stopped after them.
 """
 
 from __future__ import annotations
@@ -89,8 +90,8 @@ from mreseat.runtime.path_report import (
 from mreseat.runtime.timer_slack import reduce_timer_slack
 from mreseat_core.errors import ConfigError
 
-__all__ = ["ACTUATION_GRACE_S", "ACTUATION_HOLD_S", "EXECUTABLES", "STOP_STAGES", "LaunchResult",
-           "run_launch"]
+__all__ = ["ACTUATION_GRACE_S", "ACTUATION_HOLD_S", "EXECUTABLES", "OWN_PROCESS_EXECUTABLES",
+           "STOP_STAGES", "LaunchResult", "run_launch"]
 
 EXECUTABLES: dict[str, str] = {
     "plant": "mreseat.nodes.plant_node",
@@ -98,8 +99,11 @@ EXECUTABLES: dict[str, str] = {
     "excitation": "mreseat.nodes.excitation_node",
     "recorder": "mreseat.nodes.recorder_node",
     "controller": "mreseat.nodes.controller_node",
+    "foxglove_bridge": "mreseat.nodes.foxglove_bridge_node",
 }
 """``exec`` names of package ``mreseat`` and their modules (the setup.py entry points)."""
+
+OWN_PROCESS_EXECUTABLES = ("foxglove_bridge",)  # own process with --single-process too
 
 STOP_STAGES: tuple[tuple[str, ...], ...] = (("controller", "coil_driver"), (), ("recorder",))
 """The stop order by ``exec`` name: the actuation path (in this order), then every other
@@ -393,6 +397,10 @@ def _start_command(action: NodeAction | ExecutableAction, tmp: Path) -> list[str
     return list(action.cmd)
 
 
+def _own_process(action: NodeAction | ExecutableAction) -> bool:
+    return isinstance(action, NodeAction) and action.executable in OWN_PROCESS_EXECUTABLES
+
+
 NO_LIFECYCLE_ENV = "MRESEAT_LAUNCH_NO_LIFECYCLE"
 """Set (non-empty) in the launcher's environment: manage no node (they autostart and are
 stopped by signals alone; for comparison and as an escape hatch)."""
@@ -534,10 +542,12 @@ def _run_single(
         for action in description.actions:
             if isinstance(action, ExecutableAction):
                 procs[action.name] = _popen(action.cmd, action.output)
+            elif _own_process(action):
+                procs[action.name] = _popen(_start_command(action, tmp), action.output)
         rclpy.init(args=["mreseat_launch"], signal_handler_options=SignalHandlerOptions.NO)
         context_ok = True
         for action in description.actions:
-            if isinstance(action, ExecutableAction):
+            if isinstance(action, ExecutableAction) or _own_process(action):
                 continue
             module = importlib.import_module(_module(action))
             cli_args = action.ros_arguments(_params_files(action, tmp))

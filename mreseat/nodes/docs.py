@@ -23,6 +23,7 @@ def _classes() -> dict[str, Any]:
     from mreseat.nodes.coil_driver_node import CoilDriverNodeParameters
     from mreseat.nodes.controller_node import ControllerNodeParameters
     from mreseat.nodes.excitation_node import ExcitationParameters
+    from mreseat.nodes.foxglove_bridge_node import FoxgloveBridgeParameters
     from mreseat.nodes.plant_node import PlantNodeParameters
     from mreseat.nodes.recorder_node import RecorderParameters
 
@@ -32,10 +33,12 @@ def _classes() -> dict[str, Any]:
         "controller": ControllerNodeParameters,
         "coil_driver": CoilDriverNodeParameters,
         "recorder": RecorderParameters,
+        "foxglove_bridge": FoxgloveBridgeParameters,
     }
 
 
-NODE_PARAMETERS = ("excitation", "plant", "controller", "coil_driver", "recorder")
+NODE_PARAMETERS = ("excitation", "plant", "controller", "coil_driver", "recorder",
+                   "foxglove_bridge")
 """Executables of package ``mreseat``, in the order of the docs."""
 
 

@@ -45,6 +45,7 @@ setup(
             "excitation = mreseat.nodes.excitation_node:main",
             "recorder = mreseat.nodes.recorder_node:main",
             "controller = mreseat.nodes.controller_node:main",
+            "foxglove_bridge = mreseat.nodes.foxglove_bridge_node:main",
         ],
     },
 )

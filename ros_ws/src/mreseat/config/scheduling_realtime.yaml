@@ -22,3 +22,7 @@
 /**/excitation:
   ros__parameters:
     nice: 10
+# the live view (foxglove:=true) is niced: it may lose samples, never delay the loop
+/**/foxglove_bridge:
+  ros__parameters:
+    nice: 10

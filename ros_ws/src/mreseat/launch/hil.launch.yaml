@@ -34,6 +34,8 @@ launch:
 - arg: {name: record, default: "true"}
 - arg: {name: bag_dir, default: bags}
 - arg: {name: bag_name, default: ""}
+- arg: {name: foxglove, default: "false", description: "true = live view in Foxglove (ws://localhost:8765)"}
+- arg: {name: foxglove_port, default: "8765"}
 - arg: {name: summary_path, default: ""}
 - include:
     file: $(find-pkg-share mreseat)/launch/scenario.launch.yaml
@@ -54,4 +56,6 @@ launch:
     - {name: record, value: $(var record)}
     - {name: bag_dir, value: $(var bag_dir)}
     - {name: bag_name, value: $(var bag_name)}
+    - {name: foxglove, value: $(var foxglove)}
+    - {name: foxglove_port, value: $(var foxglove_port)}
     - {name: summary_path, value: $(var summary_path)}

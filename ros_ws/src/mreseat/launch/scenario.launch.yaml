@@ -32,7 +32,7 @@ launch:
 - arg: {name: coil_command_topic, default: coil/current_cmd}
 - arg: {name: coil_current_topic, default: coil/current}
 - arg: {name: coil_current_limit_topic, default: coil/current_limit, description: "the driver's declared limit (latched)"}
-- arg: {name: publish_sensor_topics, default: "false"}
+- arg: {name: publish_sensor_topics, default: "true", description: "floor/seat/head accel every step"}
 - arg: {name: command_timeout_s, default: "2.0"}
 - arg: {name: prewarm_levels, default: "false", description: "true for real time (see plant.yaml)"}
 - arg: {name: summary_path, default: "", description: "plant writes a JSON run summary here"}
@@ -40,6 +40,8 @@ launch:
 - arg: {name: record, default: "true"}
 - arg: {name: bag_dir, default: bags}
 - arg: {name: bag_name, default: ""}
+- arg: {name: foxglove, default: "false", description: "true = live view: Foxglove WebSocket on ws://localhost:$(var foxglove_port)"}
+- arg: {name: foxglove_port, default: "8765"}
 - let: {name: config, value: "$(find-pkg-share mreseat)/config"}
 
 - node:
@@ -124,6 +126,21 @@ launch:
     - from: $(var config)/scheduling_$(var scheduling).yaml
     - {name: output_dir, value: $(var bag_dir)}
     - {name: bag_name, value: "'$(var bag_name)'"}
+    - {name: rate_hz, value: $(var rate_hz)}
+    remap:
+    - {from: coil/current_cmd, to: $(var coil_command_topic)}
+    - {from: coil/current, to: $(var coil_current_topic)}
+    - {from: coil/current_limit, to: $(var coil_current_limit_topic)}
+
+- node:
+    if: $(var foxglove)
+    pkg: mreseat
+    exec: foxglove_bridge
+    name: foxglove_bridge
+    param:
+    - from: $(var config)/foxglove_bridge.yaml
+    - from: $(var config)/scheduling_$(var scheduling).yaml
+    - {name: port, value: $(var foxglove_port)}
     - {name: rate_hz, value: $(var rate_hz)}
     remap:
     - {from: coil/current_cmd, to: $(var coil_command_topic)}
