@@ -122,9 +122,18 @@ def test_lockstep_graph_reproduces_offline(controller: str, skyhook_run: dict[st
     assert summary["current_limit_topic"] == "/coil/current_limit"
     assert (summary["level"], summary["status"]) == ("ok", ""), summary
     assert [m.data for _, _, m in iter_messages(bag, "/coil/current_limit")] == [2.0]
+    # the accelerometers are on by default, one message per step: no topic recorded empty
+    for name in ("/floor/accel", "/seat/accel", "/head/accel"):
+        assert counts[name] == N, (name, counts)
+    assert all(counts.values()), counts
     excitation = make_excitation("bell412-noise", DURATION_S, FS_HZ, 0)
     rec = read_recording(bag)
     _assert_matches_offline(rec, _offline(controller, excitation))
+    # ... and they carry the state's accelerations, bit for bit
+    for name, want in (("floor/accel", rec.floor_accel_m_per_s2),
+                       ("seat/accel", rec.seat_accel_m_per_s2),
+                       ("head/accel", rec.head_accel_m_per_s2)):
+        np.testing.assert_array_equal(read_series(bag, name, "accel.linear.z").values, want)
     assert np.all(rec.measured_current_a[N:] == 0.0)  # the coil ends on 0 A
 
 
