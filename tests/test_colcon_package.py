@@ -42,7 +42,8 @@ def _module_defines(module: str, name: str) -> bool:
 
 def test_every_entry_point_names_a_main_function() -> None:
     scripts = _console_scripts()
-    assert set(scripts) == {"plant", "coil_driver", "excitation", "recorder", "controller"}
+    assert set(scripts) == {"plant", "coil_driver", "excitation", "recorder", "controller",
+                            "foxglove_bridge"}
     for exe, target in scripts.items():
         module, _, function = target.partition(":")
         assert _module_defines(module, function), f"{exe} = {target}: no {function}() there"

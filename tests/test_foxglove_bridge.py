@@ -170,6 +170,30 @@ def test_watch_plan_reads_a_topic_while_any_client_watches_it() -> None:
         plan.subscribe(1, "/d")
 
 
+def test_foxglove_true_adds_the_bridge_to_every_shipped_graph() -> None:
+    """``foxglove:=true`` (off by default) on demo, scenario, replay and hil: the bridge on
+    ``foxglove_port``, remapped like the recorder (a real driver's topics under hil), and
+    its own process under ``--single-process``."""
+    from mreseat.launcher.description import parse_launch_file
+    from mreseat.launcher.run import EXECUTABLES, OWN_PROCESS_EXECUTABLES, _own_process
+
+    launch_dir = Path(__file__).resolve().parents[1] / "ros_ws" / "src" / "mreseat" / "launch"
+    extra = {"replay": {"bag_path": "bags/x"}, "hil": {"driver_current_topic": "/d/i"}}
+    for name in ("demo", "scenario", "replay", "hil"):
+        path = launch_dir / f"{name}.launch.yaml"
+        args = extra.get(name, {})
+        off = parse_launch_file(path, args)
+        assert "foxglove_bridge" not in [a.name for a in off.actions], name
+        on = parse_launch_file(path, {**args, "foxglove": "true", "foxglove_port": "9001"})
+        (bridge,) = [a for a in on.actions if a.name == "foxglove_bridge"]
+        assert bridge.executable == "foxglove_bridge", name
+        assert _own_process(bridge), name
+        assert bridge.parameters[-1]["port"] == 9001, name
+        remaps = dict((r.from_name, r.to_name) for r in bridge.remaps)
+        assert remaps["coil/current"] == ("/d/i" if name == "hil" else "coil/current"), name
+    assert set(OWN_PROCESS_EXECUTABLES) <= set(EXECUTABLES)
+
+
 # ----------------------------------------------------------------------------- live graph
 
 def _free_port() -> int:
