@@ -194,6 +194,35 @@ def test_foxglove_true_adds_the_bridge_to_every_shipped_graph() -> None:
     assert set(OWN_PROCESS_EXECUTABLES) <= set(EXECUTABLES)
 
 
+@pytest.mark.ros
+def test_a_port_in_use_is_a_clear_error_and_a_free_one_serves(context: Any) -> None:
+    """The bridge in this process: a taken port is refused naming it (exit 2 in a node
+    process), a free one serves every contract topic and reports it in its diagnostics."""
+    from mreseat.nodes.foxglove_bridge_node import FoxgloveBridgeNode
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        with pytest.raises(ParameterError, match=rf"port={port} on host='127.0.0.1' cannot "
+                                                 r"serve the Foxglove WebSocket \(.*in use"):
+            FoxgloveBridgeNode(context=context, use_global_arguments=False,
+                               cli_args=["--ros-args", "-p", f"port:={port}"])
+    port = _free_port()
+    node = FoxgloveBridgeNode(context=context, use_global_arguments=False,
+                              cli_args=["--ros-args", "-p", f"port:={port}"])
+    try:
+        values = node.diagnostic_values()
+        assert values["url"] == f"ws://127.0.0.1:{port}"
+        assert values["channels"] == len(TOPICS)
+        assert values["reading"] == ""  # no client watches: nothing read from DDS
+        assert (values["received"], values["dropped"], values["failed"]) == (0, 0, 0)
+        assert node.diagnostic_status() == ("ok", "")
+    finally:
+        node.close()
+        node.destroy_node()
+
+
 # ----------------------------------------------------------------------------- live graph
 
 def _free_port() -> int:
