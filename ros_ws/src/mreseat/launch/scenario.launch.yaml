@@ -40,7 +40,7 @@ launch:
 - arg: {name: record, default: "true"}
 - arg: {name: bag_dir, default: bags}
 - arg: {name: bag_name, default: ""}
-- arg: {name: foxglove, default: "false", description: "true = live view: Foxglove WebSocket on ws://localhost:$(var foxglove_port)"}
+- arg: {name: foxglove, default: "false", description: "true = live view: Foxglove WebSocket on ws://localhost:<foxglove_port> (docs/node_graph.md)"}
 - arg: {name: foxglove_port, default: "8765"}
 - let: {name: config, value: "$(find-pkg-share mreseat)/config"}
 
