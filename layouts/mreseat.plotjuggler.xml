@@ -1,14 +1,16 @@
 <?xml version='1.0' encoding='UTF-8'?>
 <!-- mreseat: the plots of a recorded graph run (an MCAP bag of bags/) or of a live graph
-     (PlotJuggler's ROS 2 Topic Subscriber): the plots of layouts/mreseat.foxglove.json
-     but its diagnostics panels (PlotJuggler has none: watch /diagnostics in Foxglove).
+     (PlotJuggler's ROS 2 Topic Subscriber): the plots of layouts/mreseat.foxglove.json;
+     PlotJuggler has no diagnostics panel, so the plant's /diagnostics counters are a plot
+     (PlotJuggler names them /diagnostics/<hardware_id>/<status name>/<key>: the status
+     name is the node's full name, /plant, hence the double slash).
      Load the data first (File -> Load data -> bags/<run>/<run>.mcap), then this layout
      (File -> Load layout); docs/node_graph.md, "Watching a run". -->
 <root>
  <tabbed_widget name="Main Window" parent="main_window">
   <Tab tab_name="mreseat" containers="1">
    <Container>
-    <DockSplitter orientation="-" sizes="0.25;0.25;0.25;0.25" count="4">
+    <DockSplitter orientation="-" sizes="0.2;0.2;0.2;0.2;0.2" count="5">
      <DockArea name="head, seat and floor acceleration [m/s^2]">
       <plot style="Lines" mode="TimeSeries" flip_x="false" flip_y="false">
        <range left="0" right="10" top="3" bottom="-3"/>
@@ -33,6 +35,15 @@
        <curve name="mre_deflection_mm" color="#9467bd"/>
        <curve name="mre_limit_mm" color="#bcbd22"/>
        <curve name="mre_limit_neg_mm" color="#bcbd22"/>
+      </plot>
+     </DockArea>
+     <DockArea name="plant /diagnostics: deadline misses, late commands, bad messages">
+      <plot style="Lines" mode="TimeSeries" flip_x="false" flip_y="false">
+       <range left="0" right="10" top="1" bottom="0"/>
+       <limitY/>
+       <curve name="/diagnostics/mreseat//plant/deadline_misses" color="#d62728"/>
+       <curve name="/diagnostics/mreseat//plant/late_commands" color="#ff7f0e"/>
+       <curve name="/diagnostics/mreseat//plant/bad_messages" color="#8c564b"/>
       </plot>
      </DockArea>
      <DockArea name="seat velocity and relative velocity seat - floor [m/s]">

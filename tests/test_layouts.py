@@ -182,9 +182,23 @@ def _pj_split(series: str) -> tuple[str, list[str]]:
     raise AssertionError(f"series {series!r} names no contract topic")
 
 
+def _pj_diagnostics(series: str) -> tuple[str, str, str]:
+    """``(hardware_id, status name, key)`` of a PlotJuggler /diagnostics series: its ROS
+    parser names a DiagnosticArray value ``<topic>/<hardware_id>/<status name>/<key>``."""
+    rest = series[len(DIAGNOSTICS.name) + 1:]
+    hardware_id, _, name_key = rest.partition("/")
+    name, _, key = name_key.rpartition("/")
+    return hardware_id, name, key
+
+
 def test_plotjuggler_layout_plots_contract_fields_that_mean_what_they_say() -> None:
+    """(Its /diagnostics keys are checked against a recorded bag's in test_ros_graph.)"""
+    import inspect
+
     root = ET.parse(PLOTJUGGLER).getroot()
     samples = _samples()
+    conv = pytest.importorskip("mreseat_msgs_py.conversions")
+    hardware_id = inspect.signature(conv.diagnostics_to_msg).parameters["hardware_id"].default
     snippets = {s.get("name"): s for s in root.iter("snippet")
                 if s.get("name") is not None}
     assert {"mre_deflection_mm", "relative_velocity_m_s"} <= set(snippets)
@@ -200,9 +214,15 @@ def test_plotjuggler_layout_plots_contract_fields_that_mean_what_they_say() -> N
         "/suspension/state/points[0]/positions[0]")
     curves = [c.get("name", "") for c in root.iter("curve")]
     assert curves
+    diagnostics = 0
     for curve in curves:
-        if curve not in snippets:
+        if curve.startswith(DIAGNOSTICS.name + "/"):
+            # the plant's status: the graph's hardware id and the node's full name
+            assert _pj_diagnostics(curve)[:2] == (hardware_id, "/plant"), curve
+            diagnostics += 1
+        elif curve not in snippets:
             _check_plotted(*_pj_split(curve), samples)
+    assert diagnostics >= 3
     assert {"/head/accel/accel/linear/z", "/seat/accel/accel/linear/z",
             "/floor/accel/accel/linear/z", "/coil/current_cmd/data", "/coil/current/data",
             "mre_deflection_mm"} <= set(curves)

@@ -137,6 +137,28 @@ def test_lockstep_graph_reproduces_offline(controller: str, skyhook_run: dict[st
     assert np.all(rec.measured_current_a[N:] == 0.0)  # the coil ends on 0 A
 
 
+def test_the_plotjuggler_layout_plots_diagnostics_the_bag_holds(
+        skyhook_run: dict[str, Any]) -> None:
+    """Every /diagnostics series of layouts/mreseat.plotjuggler.xml is one PlotJuggler
+    builds from the recorded bag (its ROS parser names a value
+    ``/diagnostics/<hardware_id>/<status name>/<key>``) and holds a number."""
+    import xml.etree.ElementTree as ET
+
+    series: dict[str, list[str]] = {}
+    for _, _, msg in iter_messages(skyhook_run["bag"], "/diagnostics"):
+        for status in msg.status:
+            for kv in status.values:
+                name = f"/diagnostics/{status.hardware_id}/{status.name}/{kv.key}"
+                series.setdefault(name, []).append(kv.value)
+    layout = ET.parse(ROOT / "layouts" / "mreseat.plotjuggler.xml").getroot()
+    curves = [c.get("name", "") for c in layout.iter("curve")
+              if c.get("name", "").startswith("/diagnostics/")]
+    assert curves
+    for curve in curves:
+        assert curve in series, (curve, sorted(series))
+        assert all(math.isfinite(float(v)) for v in series[curve]), curve
+
+
 def test_recorded_bag_replays_floor_exactly(skyhook_run: dict[str, Any], tmp_path: Path) -> None:
     original = skyhook_run["bag"]
     result, err = launch("replay.launch.yaml", {
