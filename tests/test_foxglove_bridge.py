@@ -223,6 +223,47 @@ def test_a_port_in_use_is_a_clear_error_and_a_free_one_serves(context: Any) -> N
         node.destroy_node()
 
 
+@pytest.mark.ros
+def test_a_best_effort_reader_does_not_count_as_a_reader_the_plant_waits_for(
+        context: Any) -> None:
+    """The plant starts once its controller (and recorder) matched ``suspension/state``: a
+    watching bridge's best-effort reader must not stand in for one of them."""
+    import rclpy
+    from trajectory_msgs.msg import JointTrajectory
+
+    from mreseat.runtime.graph_node import GraphNode
+    from mreseat_msgs_py.qos import qos_profile
+    from mreseat_msgs_py.topics import SUSPENSION_STATE
+
+    node = GraphNode("plant_like", context=context)
+    other = rclpy.create_node("readers", context=context)
+    try:
+        pub = node.create_publisher(JointTrajectory, SUSPENSION_STATE.name,
+                                    qos_profile(SUSPENSION_STATE))
+        lossy = qos_profile(reader_qos(SUSPENSION_STATE))
+        other.create_subscription(JointTrajectory, SUSPENSION_STATE.name, lambda _: None,
+                                  lossy, raw=True)
+
+        def seen(n: int) -> bool:
+            return pub.get_subscription_count() == n and len(
+                node.get_subscriptions_info_by_topic(pub.topic_name)) == n
+
+        deadline = time.monotonic() + 10.0
+        while not seen(1) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert seen(1)
+        assert node.reliable_subscription_count(pub) == 0  # the bridge alone: nobody
+        other.create_subscription(JointTrajectory, SUSPENSION_STATE.name, lambda _: None,
+                                  qos_profile(SUSPENSION_STATE, keep_all=True), raw=True)
+        while not seen(2) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert seen(2)
+        assert node.reliable_subscription_count(pub) == 1  # the recorder-like reader
+    finally:
+        other.destroy_node()
+        node.destroy_node()
+
+
 # ----------------------------------------------------------------------------- live graph
 
 def _free_port() -> int:

@@ -329,8 +329,10 @@ class PlantNode(ManagedGraphNode):
         Matched counts (``get_subscription_count``), not the ROS graph's discovery counts:
         a reader the writer has matched gets every sample (reliable), re-sent if needed.
         """
+        # the controller (and the recorder): a best-effort reader (the live view's bridge)
+        # stands in for neither
         subscribers = 2 if self.params.wait_for_recorder else 1
-        if self._state_pub.get_subscription_count() < subscribers:
+        if self.reliable_subscription_count(self._state_pub) < subscribers:
             return False
         if self._current_sub.get_publisher_count() < 1:
             return False
@@ -338,7 +340,7 @@ class PlantNode(ManagedGraphNode):
             return False  # the controller's command writer, matched at the monitor
         if self.params.wait_for_recorder:
             pubs = [*self._accel_pubs, *([self._clock_pub] if self._clock_pub else [])]
-            if any(pub.get_subscription_count() < 1 for pub in pubs):
+            if any(self.reliable_subscription_count(pub) < 1 for pub in pubs):
                 return False
         return 0 in self.loop.floor
 

@@ -105,6 +105,21 @@ class GraphNode(Node):
         else:
             self.get_logger().debug(f"{kind} path: {path}")
 
+    def reliable_subscription_count(self, publisher: Publisher) -> int:
+        """Matched subscriptions of ``publisher`` less the best-effort readers the ROS graph
+        shows: a best-effort reader (the live view's bridge) may lose samples, so it must
+        not stand in for a reader the run waits for (the recorder). A reader the graph does
+        not show yet is still counted (the count errs on the side of waiting longer only
+        for readers it sees)."""
+        from rclpy.qos import ReliabilityPolicy
+
+        matched = publisher.get_subscription_count()
+        if matched == 0:
+            return 0
+        lossy = sum(1 for info in self.get_subscriptions_info_by_topic(publisher.topic_name)
+                    if info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT)
+        return max(0, matched - lossy)
+
     def bad_message(self, topic: str, err: Exception) -> None:
         """Count and log (throttled) a message that could not be used."""
         self.bad_messages += 1
