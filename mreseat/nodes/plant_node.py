@@ -123,6 +123,7 @@ __all__ = ["PlantNode", "PlantNodeParameters", "build_stepper", "create_node", "
 _ACCEL_FRAMES = (FLOOR_ACCEL.frame_id, SEAT_ACCEL.frame_id, HEAD_ACCEL.frame_id)
 """``header.frame_id`` of ``floor/accel``, ``seat/accel``, ``head/accel`` (the contract's)."""
 
+
 def state_from_outputs(outputs: StepOutputs, stamp_ns: int) -> SuspensionState:
     """The ``suspension/state`` content of one :class:`StepOutputs` (no arithmetic).
 
@@ -327,7 +328,9 @@ class PlantNode(ManagedGraphNode):
         """Controller, coil driver (and recorder) matched at the DDS level, sample 0 here.
 
         Matched counts (``get_subscription_count``), not the ROS graph's discovery counts:
-        a reader the writer has matched gets every sample (reliable), re-sent if needed.
+        a reader the writer has matched gets every sample (reliable), re-sent if needed;
+        less the best-effort readers the graph shows (the live view's bridge), which may
+        lose samples and are none of the readers the run waits for.
         """
         # the controller (and the recorder): a best-effort reader (the live view's bridge)
         # stands in for neither
