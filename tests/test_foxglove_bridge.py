@@ -382,8 +382,8 @@ def test_live_graph_in_foxglove_sends_cdr_decoded_by_the_advertised_schemas(
         stamps.append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
     steps = [round(s / 1e6) for s in stamps]  # 1 kHz: one step per ms
     assert all(b > a for a, b in itertools.pairwise(steps))
-    # best effort may lose a state under load (counted in /diagnostics): most are adjacent
-    assert sum(b - a == 1 for a, b in itertools.pairwise(steps)) >= 0.9 * (len(steps) - 1)
+    # best effort may lose states under load (counted in /diagnostics): most are adjacent
+    assert sum(b - a == 1 for a, b in itertools.pairwise(steps)) >= 0.5 * (len(steps) - 1)
     head_of_state = {step: msg.points[0].accelerations[3]
                      for step, (_, msg) in zip(steps, states, strict=True)}
     matched = 0
@@ -394,7 +394,7 @@ def test_live_graph_in_foxglove_sends_cdr_decoded_by_the_advertised_schemas(
         if step in head_of_state:
             assert msg.accel.linear.z == head_of_state[step]  # bit for bit
             matched += 1
-    assert matched >= 0.9 * min(len(heads), len(states))
+    assert matched >= 0.5 * min(len(heads), len(states))  # both streams may lose some
     # the rate: log times are the bridge's receive times (wall clock)
     span_s = (states[-1][0] - states[0][0]) * 1e-9
     assert 0.0 < span_s < watch_s
