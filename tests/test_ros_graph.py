@@ -122,10 +122,41 @@ def test_lockstep_graph_reproduces_offline(controller: str, skyhook_run: dict[st
     assert summary["current_limit_topic"] == "/coil/current_limit"
     assert (summary["level"], summary["status"]) == ("ok", ""), summary
     assert [m.data for _, _, m in iter_messages(bag, "/coil/current_limit")] == [2.0]
+    # the accelerometers are on by default, one message per step: no topic recorded empty
+    for name in ("/floor/accel", "/seat/accel", "/head/accel"):
+        assert counts[name] == N, (name, counts)
+    assert all(counts.values()), counts
     excitation = make_excitation("bell412-noise", DURATION_S, FS_HZ, 0)
     rec = read_recording(bag)
     _assert_matches_offline(rec, _offline(controller, excitation))
+    # ... and they carry the state's accelerations, bit for bit
+    for name, want in (("floor/accel", rec.floor_accel_m_per_s2),
+                       ("seat/accel", rec.seat_accel_m_per_s2),
+                       ("head/accel", rec.head_accel_m_per_s2)):
+        np.testing.assert_array_equal(read_series(bag, name, "accel.linear.z").values, want)
     assert np.all(rec.measured_current_a[N:] == 0.0)  # the coil ends on 0 A
+
+
+def test_the_plotjuggler_layout_plots_diagnostics_the_bag_holds(
+        skyhook_run: dict[str, Any]) -> None:
+    """Every /diagnostics series of layouts/mreseat.plotjuggler.xml is one PlotJuggler
+    builds from the recorded bag (its ROS parser names a value
+    ``/diagnostics/<hardware_id>/<status name>/<key>``) and holds a number."""
+    import xml.etree.ElementTree as ET
+
+    series: dict[str, list[str]] = {}
+    for _, _, msg in iter_messages(skyhook_run["bag"], "/diagnostics"):
+        for status in msg.status:
+            for kv in status.values:
+                name = f"/diagnostics/{status.hardware_id}/{status.name}/{kv.key}"
+                series.setdefault(name, []).append(kv.value)
+    layout = ET.parse(ROOT / "layouts" / "mreseat.plotjuggler.xml").getroot()
+    curves = [c.get("name", "") for c in layout.iter("curve")
+              if c.get("name", "").startswith("/diagnostics/")]
+    assert curves
+    for curve in curves:
+        assert curve in series, (curve, sorted(series))
+        assert all(math.isfinite(float(v)) for v in series[curve]), curve
 
 
 def test_recorded_bag_replays_floor_exactly(skyhook_run: dict[str, Any], tmp_path: Path) -> None:
