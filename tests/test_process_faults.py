@@ -628,12 +628,16 @@ def test_hil_real_time_with_a_real_driver_measures_the_command_latency(tmp_path:
 @ros
 @pytest.mark.ros
 @pytest.mark.slow
-@pytest.mark.parametrize("signame", ["SIGINT", "SIGHUP"])
-def test_single_process_stops_on_a_signal_with_0_a_first(tmp_path: Path, signame: str) -> None:
-    """--single-process, real time: SIGINT or SIGHUP to the one process: every node's
-    fail-safe in the same executor, then the recorder drains; rc 0, the bag is closed, no
-    command but 0 A arrives 50 ms after the signal."""
-    with _graph(tmp_path, _run_args(tmp_path, "realtime", "single"),
+@pytest.mark.parametrize(("signame", "time_mode"), [("SIGINT", "lockstep"),
+                                                     ("SIGHUP", "realtime")])
+def test_single_process_stops_on_a_signal_with_0_a_first(tmp_path: Path, signame: str,
+                                                         time_mode: str) -> None:
+    """--single-process: SIGINT or SIGHUP to the one process: every node's fail-safe in the
+    same executor, then the recorder drains; rc 0, the bag is closed, no command but 0 A
+    arrives 50 ms after the signal. In lock-step the executor never runs out of events (each
+    callback publishes the next message): the signal used to be acted on only at the run's
+    end (600 s here); ``spin_nodes`` now wakes on it."""
+    with _graph(tmp_path, _run_args(tmp_path, time_mode, "single"),
                 single_process=True) as graph:
         graph.wait_running()
         sent_ns = time.monotonic_ns()

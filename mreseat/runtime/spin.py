@@ -37,11 +37,13 @@ import time
 import types
 from collections import deque
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import Executor
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rclpy.utilities import ok, try_shutdown
 
 from mreseat.runtime.discovery import apply_discovery_default
@@ -126,6 +128,31 @@ def _install_signal_handlers() -> None:
         signal.signal(signum, handler)
 
 
+def _wake_on_stop_signals(wake: Future) -> dict[int, Any]:
+    """Chain to each stop signal's handler a completion of ``wake``; the handlers it
+    replaced (restore them with ``signal.signal``).
+
+    rclpy's EventsExecutor returns from ``spin_until_future_complete`` at its timeout only
+    when it runs out of events: a lock-step graph in one process never does (each callback
+    publishes the next message), so a SIGINT was acted on only at the run's end (34 s
+    later, issue 12 follow-up). Completing the future it waits on stops it at once.
+    """
+    replaced: dict[int, Any] = {}
+    for signum in _STOP_SIGNALS:
+        previous = signal.getsignal(signum)
+        if not callable(previous):
+            continue  # the default action (or ignored): left as it is
+        replaced[signum] = previous
+
+        def handler(num: int, frame: types.FrameType | None, previous: Any = previous) -> None:
+            previous(num, frame)
+            if not wake.done():
+                wake.set_result(num)
+
+        signal.signal(signum, handler)
+    return replaced
+
+
 def stop_requested() -> bool:
     """True once SIGINT, SIGTERM or SIGHUP arrived (our handlers, not rclpy's)."""
     return "reason" in _STOP
@@ -168,6 +195,11 @@ def spin_nodes(
     gc.collect()
     gc.freeze()
     start_s = time.monotonic()
+    # what the main phase waits on: a stop node done, or a stop signal
+    wake = Future()
+    for node in stop_nodes:
+        node.done.add_done_callback(lambda _f: None if wake.done() else wake.set_result(0))
+    replaced = _wake_on_stop_signals(wake)
     idle_jobs: IdleJobs = deque()
     warned_fifo = False
     reason = ""
@@ -183,7 +215,7 @@ def spin_nodes(
                     "process): it never sleeps and can starve the process's DDS threads; use "
                     "a default priority with realtime_pacing: busy"
                 )
-            pending = next((n.done for n in stop_nodes if not n.done.done()), None)
+            pending = wake if stop_nodes else None
             if busy and not all(n.done.done() for n in busy):
                 _spin_busy(executor, nodes, busy, idle_jobs, STOP_POLL_S)
                 continue
@@ -226,6 +258,8 @@ def spin_nodes(
                 if idle > drain_idle_s:
                     break
     finally:
+        for signum, previous in replaced.items():
+            signal.signal(signum, previous)
         if ok():  # an exception skipped the fail-safe above: still end on 0 A
             _reach_fail_safe(executor, nodes, "error while spinning")
         for node in nodes:
