@@ -1,0 +1,102 @@
+"""The forward pass: an open-loop current trajectory through the plant, as the engine runs it.
+
+The recursion of :meth:`~mreseat_plant.simulation.stepper.PlantStepper.advance` (and of
+``simulate_batch``) for a fixed MRE frequency, over one segment of a record (the whole
+record, or one window of it):
+
+* the *applied* current of step ``k`` is ``a[k]`` (the command of sample ``k - d`` after the
+  delay line of ``d = control_delay_steps``; the first ``d`` steps of a record apply the
+  initial current);
+* the coil turns it into the step-mean current ``m[k]`` (:mod:`.coil_map`);
+* the plant steps ``[z[k+1], a_head[k+1]] = S(m[k]) @ [z[k], u[k], u[k+1]]`` with ``S(m)``
+  interpolated linearly between the neighbouring 1 mA levels (:mod:`.tables`; with
+  ``quantise=True`` the nearest level instead, which *is* the engine's plant).
+
+The states are computed by :func:`~mreseat_control.optimal.scan.ltv_scan` on the augmented
+state ``[z, 1]`` (13), the input term folded into the last column. The :class:`Tape` keeps
+what the adjoint pass (:mod:`.adjoint`) needs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mreseat_control.optimal.coil_map import CoilMap
+from mreseat_control.optimal.scan import ltv_scan
+from mreseat_control.optimal.tables import LevelTable
+
+__all__ = ["Segment", "Tape", "forward"]
+
+
+@dataclass(frozen=True, slots=True)
+class Segment:
+    """One stretch of a record the solver works on.
+
+    ``inputs[k] = [u[k], u[k+1]]`` (shape (N, 4)) for the ``N`` steps; ``z0`` the plant state
+    at the segment's first sample, ``coil_start_a`` the coil current there.
+    """
+
+    table: LevelTable
+    inputs: NDArray[np.float64]
+    z0: NDArray[np.float64]
+    coil: CoilMap
+    coil_start_a: float
+
+    @property
+    def n_steps(self) -> int:
+        """Number of steps ``N`` (the segment has ``N + 1`` samples)."""
+        return int(self.inputs.shape[0])
+
+
+@dataclass(frozen=True, slots=True)
+class Tape:
+    """Everything the adjoint of one forward pass needs."""
+
+    mean_current_a: NDArray[np.float64]
+    """``m[k]`` [A], shape (N,)."""
+    index: NDArray[np.intp]
+    alpha: NDArray[np.float64]
+    phi: NDArray[np.float64]
+    """Interpolated ``Phi(m[k])``, shape (N, 12, 12)."""
+    head_row: NDArray[np.float64]
+    """Interpolated head rows, shape (N, 16)."""
+    states: NDArray[np.float64]
+    """``z[0..N]``, shape (N + 1, 12)."""
+    head_m_s2: NDArray[np.float64]
+    """``a_head[1..N]`` [m/s^2], shape (N,)."""
+    coil_end_a: float
+    """Coil current at the segment's last sample [A]."""
+
+
+def forward(segment: Segment, applied_a: NDArray[np.float64], *, quantise: bool = False,
+            chunk_steps: int | None = None) -> Tape:
+    """Run ``applied_a`` (shape (N,), [A]) through the segment; see the module docstring."""
+    table = segment.table
+    mean, coil_end = segment.coil.mean_current(applied_a, segment.coil_start_a)
+    if quantise:
+        index = np.rint(np.clip(mean, 0.0, table.max_current_a)
+                        / table.current_resolution_a).astype(np.intp)
+        alpha = np.zeros(index.shape)
+        phi = table.phi[index]
+        gamma = table.gamma[index]
+        head_row = table.head[index]
+    else:
+        index, alpha = table.cell(mean)
+        a3 = alpha[:, None, None]
+        phi = table.phi[index] + a3 * table.d_phi[index]
+        gamma = table.gamma[index] + a3 * table.d_gamma[index]
+        head_row = table.head[index] + alpha[:, None] * table.d_head[index]
+    n_steps, n = phi.shape[0], phi.shape[1]
+    aug = np.zeros((n_steps, n + 1, n + 1))
+    aug[:, :n, :n] = phi
+    aug[:, :n, n] = np.einsum("kij,kj->ki", gamma, segment.inputs)
+    aug[:, n, n] = 1.0
+    x0 = np.append(segment.z0, 1.0)
+    states = ltv_scan(aug, x0, chunk_steps=chunk_steps)[:, :n]
+    head = (np.einsum("ki,ki->k", head_row[:, :n], states[:-1])
+            + np.einsum("ki,ki->k", head_row[:, n:], segment.inputs))
+    return Tape(mean_current_a=mean, index=index, alpha=alpha, phi=phi, head_row=head_row,
+                states=states, head_m_s2=head, coil_end_a=coil_end)
