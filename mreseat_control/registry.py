@@ -23,6 +23,7 @@ CONTROLLERS: dict[str, str] = {
     "scheduled": "mreseat_control.scheduled:ScheduledController",  # best-current map at f_dom
     "best-constant": "mreseat_control.best_constant:BestConstantController",  # option excitation
     "bound": "mreseat_control.bound:OfflineBoundController",  # offline, option excitation
+    "limit": "mreseat_control.optimal.controller:LimitController",  # offline per-step limit
     "stiffness-switching": "mreseat_control.stiffness_switching:StiffnessSwitchingController",
 }
 """Name -> ``"module:factory"``. Add one line per controller."""

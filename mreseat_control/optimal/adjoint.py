@@ -23,37 +23,42 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mreseat_control.optimal.forward import Segment, Tape
-from mreseat_control.optimal.scan import ltv_scan
+from mreseat_control.optimal.scan import scan_blocks
 
 __all__ = ["adjoint"]
 
 
 def adjoint(segment: Segment, tape: Tape, grad_head: NDArray[np.float64],
-            grad_mean: NDArray[np.float64] | None = None, *,
-            chunk_steps: int | None = None) -> NDArray[np.float64]:
+            grad_mean: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
     """``dJ/da`` [per A], shape (N,), from ``grad_head = dJ/da_head[1..N]`` (shape (N,)).
 
     ``grad_mean`` adds a direct ``dJ/dm`` (e.g. the coil-energy term).
     """
     table = segment.table
-    phi, head_row = tape.phi, tape.head_row
-    n_steps, n = phi.shape[0], phi.shape[1]
-    # Backward as a forward scan over reversed steps on the augmented co-state [lam, 1].
-    aug = np.zeros((n_steps, n + 1, n + 1))
-    aug[:, :n, :n] = phi[::-1].transpose(0, 2, 1)
-    aug[:, :n, n] = (grad_head[:, None] * head_row[:, :n])[::-1]
-    aug[:, n, n] = 1.0
+    layout, head_row = tape.layout, tape.head_row
+    n_steps = head_row.shape[0]
+    n = table.phi.shape[1]
+    # Backward as a forward scan over reversed steps on the augmented co-state [lam, 1]:
+    # slot (i, c) of the reversed layout is forward slot (L-1-i, C-1-c), forward step
+    # C L - 1 - (c L + i); the forward's trailing padding becomes leading identities.
+    rev = np.ascontiguousarray(tape.blocks[::-1, ::-1].transpose(0, 1, 3, 2))
+    rev[:, :, n, :n] = 0.0
+    drive = grad_head[:, None] * head_row[:, :n]
+    step_of_slot = (layout.slots - 1 - layout.order).reshape(layout.length, layout.chunks)
+    real = step_of_slot < n_steps
+    rev[:, :, :n, n] = 0.0
+    rev[real, :n, n] = drive[step_of_slot[real]]
     x0 = np.zeros(n + 1)
     x0[n] = 1.0
-    co = ltv_scan(aug, x0, chunk_steps=chunk_steps)[:, :n]
-    # co[j] = lam[N - j]; lam[k + 1] for k = 0..N-1 is co[N - 1 - k]
-    lam_next = co[:-1][::-1]
+    co = layout.natural(scan_blocks(rev, x0))[:, :n]
+    # co[j] = lam[N - (j - pad)]; lam[k + 1] for k = 0..N-1 is co[C L - 1 - k]
+    lam_next = co[layout.slots - n_steps:layout.slots][::-1]
     z = tape.states[:-1]
     v = segment.inputs
     idx = tape.index
-    d_state = (np.einsum("kij,kj->ki", table.d_phi[idx], z)
-               + np.einsum("kij,kj->ki", table.d_gamma[idx], v))
-    d_head = table.d_head[idx]
+    d_state = (np.einsum("kij,kj->ki", np.take(table.d_phi, idx, axis=0), z)
+               + np.einsum("kij,kj->ki", np.take(table.d_gamma, idx, axis=0), v))
+    d_head = np.take(table.d_head, idx, axis=0)
     grad_m = (np.einsum("ki,ki->k", lam_next, d_state)
               + grad_head * (np.einsum("ki,ki->k", d_head[:, :n], z)
                              + np.einsum("ki,ki->k", d_head[:, n:], v)))

@@ -12,7 +12,7 @@ record, or one window of it):
   interpolated linearly between the neighbouring 1 mA levels (:mod:`.tables`; with
   ``quantise=True`` the nearest level instead, which *is* the engine's plant).
 
-The states are computed by :func:`~mreseat_control.optimal.scan.ltv_scan` on the augmented
+The states are computed by :func:`~mreseat_control.optimal.scan.scan_blocks` on the augmented
 state ``[z, 1]`` (13), the input term folded into the last column. The :class:`Tape` keeps
 what the adjoint pass (:mod:`.adjoint`) needs.
 """
@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mreseat_control.optimal.coil_map import CoilMap
-from mreseat_control.optimal.scan import ltv_scan
+from mreseat_control.optimal.scan import BlockLayout, scan_blocks
 from mreseat_control.optimal.tables import LevelTable
 
 __all__ = ["Segment", "Tape", "forward"]
@@ -59,8 +59,10 @@ class Tape:
     """``m[k]`` [A], shape (N,)."""
     index: NDArray[np.intp]
     alpha: NDArray[np.float64]
-    phi: NDArray[np.float64]
-    """Interpolated ``Phi(m[k])``, shape (N, 12, 12)."""
+    layout: BlockLayout
+    blocks: NDArray[np.float64]
+    """The augmented matrices ``[[Phi(m[k]), c[k]], [0, 1]]`` in ``layout`` order,
+    shape (L, C, 13, 13)."""
     head_row: NDArray[np.float64]
     """Interpolated head rows, shape (N, 16)."""
     states: NDArray[np.float64]
@@ -80,23 +82,30 @@ def forward(segment: Segment, applied_a: NDArray[np.float64], *, quantise: bool 
         index = np.rint(np.clip(mean, 0.0, table.max_current_a)
                         / table.current_resolution_a).astype(np.intp)
         alpha = np.zeros(index.shape)
-        phi = table.phi[index]
-        gamma = table.gamma[index]
-        head_row = table.head[index]
     else:
         index, alpha = table.cell(mean)
-        a3 = alpha[:, None, None]
-        phi = table.phi[index] + a3 * table.d_phi[index]
-        gamma = table.gamma[index] + a3 * table.d_gamma[index]
-        head_row = table.head[index] + alpha[:, None] * table.d_head[index]
-    n_steps, n = phi.shape[0], phi.shape[1]
-    aug = np.zeros((n_steps, n + 1, n + 1))
-    aug[:, :n, :n] = phi
-    aug[:, :n, n] = np.einsum("kij,kj->ki", gamma, segment.inputs)
-    aug[:, n, n] = 1.0
+    n_steps = index.size
+    n = table.phi.shape[1]
+    layout = BlockLayout(n_steps, chunk_steps)
+    slot_step = np.where(layout.valid, layout.order, 0)
+    slot_index = index[slot_step]
+    blocks = np.take(table.phi_aug, slot_index, axis=0)
+    gamma = np.take(table.gamma, index, axis=0)
+    head_row = np.take(table.head, index, axis=0)
+    if not quantise:
+        slope = np.take(table.d_phi_aug, slot_index, axis=0)
+        slope *= alpha[slot_step][:, None, None]
+        blocks += slope
+        gamma += alpha[:, None, None] * np.take(table.d_gamma, index, axis=0)
+        head_row += alpha[:, None] * np.take(table.d_head, index, axis=0)
+    drive = np.einsum("kij,kj->ki", gamma, segment.inputs)
+    blocks[:, :n, n] = drive[slot_step]
+    if layout.pad:
+        blocks[~layout.valid] = np.eye(n + 1)
     x0 = np.append(segment.z0, 1.0)
-    states = ltv_scan(aug, x0, chunk_steps=chunk_steps)[:, :n]
+    shaped = blocks.reshape(layout.length, layout.chunks, n + 1, n + 1)
+    states = layout.natural(scan_blocks(shaped, x0))[:n_steps + 1, :n]
     head = (np.einsum("ki,ki->k", head_row[:, :n], states[:-1])
             + np.einsum("ki,ki->k", head_row[:, n:], segment.inputs))
-    return Tape(mean_current_a=mean, index=index, alpha=alpha, phi=phi, head_row=head_row,
-                states=states, head_m_s2=head, coil_end_a=coil_end)
+    return Tape(mean_current_a=mean, index=index, alpha=alpha, layout=layout, blocks=shaped,
+                head_row=head_row, states=states, head_m_s2=head, coil_end_a=coil_end)

@@ -24,7 +24,7 @@ value is the record's objective up to the window's end.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.signal
@@ -61,6 +61,8 @@ class Objective:
     name: str
     fs_hz: float
     energy_weight: float = 0.0
+    sos: NDArray[np.float64] = field(init=False, repr=False, compare=False)
+    """The Wk second-order sections at ``fs_hz`` (:func:`mreseat_iso2631.digital_sos`)."""
 
     def __post_init__(self) -> None:
         if self.name not in OBJECTIVES:
@@ -70,13 +72,9 @@ class Objective:
             msg = (f"energy_weight={self.energy_weight!r} is out of range; expected a finite "
                    "value >= 0 (m/s^2) per A^2")
             raise ParameterError(msg)
-
-    @property
-    def sos(self) -> NDArray[np.float64]:
-        """The Wk second-order sections at ``fs_hz``."""
         from mreseat_iso2631 import digital_sos
 
-        return digital_sos("Wk", self.fs_hz)
+        object.__setattr__(self, "sos", digital_sos("Wk", self.fs_hz))
 
     def start(self, first_head_m_s2: float) -> PastSums:
         """The sums after a record's first sample (its head acceleration [m/s^2])."""

@@ -26,7 +26,61 @@ from numpy.typing import NDArray
 
 from mreseat_core.errors import ParameterError
 
-__all__ = ["ltv_scan", "ltv_scan_loop"]
+__all__ = ["BlockLayout", "ltv_scan", "ltv_scan_loop", "scan_blocks"]
+
+
+class BlockLayout:
+    """The chunking of ``N`` steps into ``C`` chunks of ``L`` steps, stored step-major.
+
+    Slot ``(i, c)`` (row-major in an ``(L, C)`` array) holds step ``c L + i``; the last
+    ``pad = C L - N`` steps are padding (identity matrices). Callers gather their per-step
+    matrices straight into this order (``order``), which saves a transposed copy.
+    """
+
+    def __init__(self, n_steps: int, chunk_steps: int | None = None) -> None:
+        if n_steps < 1:
+            msg = f"n_steps={n_steps!r} is out of range; expected an integer >= 1"
+            raise ParameterError(msg)
+        length = int(chunk_steps) if chunk_steps else max(8, math.ceil(math.sqrt(n_steps)))
+        self.n_steps = int(n_steps)
+        self.length = min(max(length, 1), self.n_steps)
+        self.chunks = math.ceil(self.n_steps / self.length)
+        self.slots = self.chunks * self.length
+        self.pad = self.slots - self.n_steps
+        grid = np.arange(self.slots).reshape(self.chunks, self.length)
+        self.order: NDArray[np.intp] = np.ascontiguousarray(grid.T).ravel()
+        """Step of each slot (``>= n_steps``: padding)."""
+        self.valid: NDArray[np.bool_] = self.order < self.n_steps
+
+    def natural(self, states: NDArray[np.float64]) -> NDArray[np.float64]:
+        """States ``x[0..C L]`` in time order from :func:`scan_blocks`' (L + 1, C, m)."""
+        m = states.shape[-1]
+        out = np.empty((self.slots + 1, m))
+        out[:self.slots] = states[:self.length].transpose(1, 0, 2).reshape(self.slots, m)
+        out[self.slots] = states[self.length, self.chunks - 1]
+        return out
+
+
+def scan_blocks(blocks: NDArray[np.float64], x0: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The recursion over matrices in :class:`BlockLayout` order, shape (L, C, m, m).
+
+    Returns ``states`` of shape (L + 1, C, m): ``states[i, c] = x[c L + i]`` (and
+    ``states[L, c] = x[(c + 1) L]``).
+    """
+    length, chunks, m = blocks.shape[0], blocks.shape[1], blocks.shape[2]
+    prod = blocks[0].copy()
+    spare = np.empty_like(prod)
+    for i in range(1, length):
+        np.matmul(blocks[i], prod, out=spare)
+        prod, spare = spare, prod
+    states = np.empty((length + 1, chunks, m, 1))
+    x = np.asarray(x0, dtype=float).copy()
+    for c in range(chunks):
+        states[0, c, :, 0] = x
+        x = prod[c] @ x
+    for i in range(length):
+        np.matmul(blocks[i], states[i], out=states[i + 1])
+    return states[:, :, :, 0]
 
 
 def ltv_scan(matrices: NDArray[np.float64], x0: NDArray[np.float64], *,
@@ -48,34 +102,12 @@ def ltv_scan(matrices: NDArray[np.float64], x0: NDArray[np.float64], *,
     n_steps, m = mats.shape[0], mats.shape[1]
     if n_steps == 0:
         return np.asarray(x0, dtype=float)[None].copy()
-    length = int(chunk_steps) if chunk_steps else max(8, math.ceil(math.sqrt(n_steps)))
-    length = min(length, n_steps)
-    chunks = math.ceil(n_steps / length)
-    pad = chunks * length - n_steps
-    if pad:
-        eye = np.broadcast_to(np.eye(m), (pad, m, m))
-        mats = np.concatenate([mats, eye])
-    # (L, C, m, m): step i of every chunk contiguous
-    blocks = np.ascontiguousarray(mats.reshape(chunks, length, m, m).transpose(1, 0, 2, 3))
-    prod = blocks[0].copy()
-    spare = np.empty_like(prod)
-    for i in range(1, length):
-        np.matmul(blocks[i], prod, out=spare)
-        prod, spare = spare, prod
-    starts = np.empty((chunks, m))
-    x = np.asarray(x0, dtype=float).copy()
-    for c in range(chunks):
-        starts[c] = x
-        x = prod[c] @ x
-    states = np.empty((length + 1, chunks, m, 1))
-    states[0, :, :, 0] = starts
-    for i in range(length):
-        np.matmul(blocks[i], states[i], out=states[i + 1])
-    inner = states[1:, :, :, 0].transpose(1, 0, 2).reshape(chunks * length, m)
-    out = np.empty((n_steps + 1, m))
-    out[0] = x0
-    out[1:] = inner[:n_steps]
-    return out
+    layout = BlockLayout(n_steps, chunk_steps)
+    blocks = np.empty((layout.slots, m, m))
+    blocks[layout.valid] = mats[layout.order[layout.valid]]
+    blocks[~layout.valid] = np.eye(m)
+    states = scan_blocks(blocks.reshape(layout.length, layout.chunks, m, m), x0)
+    return layout.natural(states)[:n_steps + 1]
 
 
 def ltv_scan_loop(matrices: NDArray[np.float64], x0: NDArray[np.float64]

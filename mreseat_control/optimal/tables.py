@@ -59,6 +59,10 @@ class LevelTable:
     gamma: NDArray[np.float64]
     head: NDArray[np.float64]
     d_step: NDArray[np.float64]
+    phi_aug: NDArray[np.float64]
+    """``[[phi, 0], [0, 1]]`` (13 x 13) per level: the augmented recursion's matrix."""
+    d_phi_aug: NDArray[np.float64]
+    """Its level differences (zero last row and column)."""
     d_phi: NDArray[np.float64]
     d_gamma: NDArray[np.float64]
     d_head: NDArray[np.float64]
@@ -108,11 +112,17 @@ def level_table(plant: DiscretePlant, freq_hz: float) -> LevelTable:
     phi = np.ascontiguousarray(step[:, :n, :n])
     gamma = np.ascontiguousarray(step[:, :n, n:])
     head = np.ascontiguousarray(step[:, n, :])
+    phi_aug = np.zeros((step.shape[0], n + 1, n + 1))
+    phi_aug[:, :n, :n] = phi
+    phi_aug[:, n, n] = 1.0
+    d_phi = _difference(phi)
+    d_phi_aug = np.zeros_like(phi_aug)
+    d_phi_aug[:, :n, :n] = d_phi
     return LevelTable(current_resolution_a=plant.current_resolution_a,
                       max_current_a=plant.max_current_a,
                       freq_hz=round(freq_hz / plant.freq_resolution_hz) * plant.freq_resolution_hz,
                       step=step, phi=phi, gamma=gamma, head=head, d_step=_difference(step),
-                      d_phi=_difference(phi), d_gamma=_difference(gamma),
+                      phi_aug=phi_aug, d_phi_aug=d_phi_aug, d_phi=d_phi, d_gamma=_difference(gamma),
                       d_head=_difference(head))
 
 
