@@ -29,7 +29,13 @@ from mreseat_control.optimal.adjoint import adjoint
 from mreseat_control.optimal.forward import forward
 from mreseat_control.optimal.objective import Objective
 from mreseat_control.optimal.problem import RecordProblem, commands_from_applied
-from mreseat_control.optimal.scan import ltv_scan, ltv_scan_loop
+from mreseat_control.optimal.scan import (
+    BlockLayout,
+    ltv_scan,
+    ltv_scan_loop,
+    scan_blocks,
+    scan_blocks_loop,
+)
 from mreseat_control.optimal.tables import analytic_derivative
 from mreseat_control.registry import make_controller
 from mreseat_core.errors import ParameterError
@@ -89,6 +95,14 @@ def test_chunked_scan_is_the_loop():
     for chunk in (None, 1, 7, 997):
         np.testing.assert_allclose(ltv_scan(mats, x0, chunk_steps=chunk), loop,
                                    rtol=1e-12, atol=1e-12 * np.max(np.abs(loop)))
+    layout = BlockLayout(997, 10)  # 100 chunks, 3 padding steps
+    blocks = np.empty((layout.slots, 5, 5))
+    blocks[layout.valid] = mats[layout.order[layout.valid]]
+    blocks[~layout.valid] = np.eye(5)
+    shaped = blocks.reshape(layout.length, layout.chunks, 5, 5)
+    for scan in (scan_blocks, scan_blocks_loop):
+        np.testing.assert_allclose(layout.natural(scan(shaped, x0))[:998], loop, rtol=1e-12,
+                                   atol=1e-12 * np.max(np.abs(loop)))
 
 
 def test_table_chord_slope_is_the_frechet_derivative(record):

@@ -22,14 +22,15 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from mreseat_control.optimal.forward import Segment, Tape
+from mreseat_control.optimal.forward import BlockScan, Segment, Tape
 from mreseat_control.optimal.scan import scan_blocks
 
 __all__ = ["adjoint"]
 
 
 def adjoint(segment: Segment, tape: Tape, grad_head: NDArray[np.float64],
-            grad_mean: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+            grad_mean: NDArray[np.float64] | None = None, *,
+            scan: BlockScan = scan_blocks) -> NDArray[np.float64]:
     """``dJ/da`` [per A], shape (N,), from ``grad_head = dJ/da_head[1..N]`` (shape (N,)).
 
     ``grad_mean`` adds a direct ``dJ/dm`` (e.g. the coil-energy term).
@@ -50,7 +51,7 @@ def adjoint(segment: Segment, tape: Tape, grad_head: NDArray[np.float64],
     rev[real, :n, n] = drive[step_of_slot[real]]
     x0 = np.zeros(n + 1)
     x0[n] = 1.0
-    co = layout.natural(scan_blocks(rev, x0))[:, :n]
+    co = layout.natural(scan(rev, x0))[:, :n]
     # co[j] = lam[N - (j - pad)]; lam[k + 1] for k = 0..N-1 is co[C L - 1 - k]
     lam_next = co[layout.slots - n_steps:layout.slots][::-1]
     z = tape.states[:-1]

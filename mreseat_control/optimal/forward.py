@@ -19,6 +19,7 @@ what the adjoint pass (:mod:`.adjoint`) needs.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,7 +29,10 @@ from mreseat_control.optimal.coil_map import CoilMap
 from mreseat_control.optimal.scan import BlockLayout, scan_blocks
 from mreseat_control.optimal.tables import LevelTable
 
-__all__ = ["Segment", "Tape", "forward"]
+__all__ = ["BlockScan", "Segment", "Tape", "forward"]
+
+BlockScan = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]
+"""A recursion over matrices in block layout (:func:`~mreseat_control.optimal.scan.scan_blocks`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,8 +78,12 @@ class Tape:
 
 
 def forward(segment: Segment, applied_a: NDArray[np.float64], *, quantise: bool = False,
-            chunk_steps: int | None = None) -> Tape:
-    """Run ``applied_a`` (shape (N,), [A]) through the segment; see the module docstring."""
+            chunk_steps: int | None = None, scan: BlockScan = scan_blocks) -> Tape:
+    """Run ``applied_a`` (shape (N,), [A]) through the segment; see the module docstring.
+
+    ``scan`` is the recursion (:func:`~mreseat_control.optimal.scan.scan_blocks`, or its
+    loop reference ``scan_blocks_loop`` for the benchmark).
+    """
     table = segment.table
     mean, coil_end = segment.coil.mean_current(applied_a, segment.coil_start_a)
     if quantise:
@@ -104,7 +112,7 @@ def forward(segment: Segment, applied_a: NDArray[np.float64], *, quantise: bool 
         blocks[~layout.valid] = np.eye(n + 1)
     x0 = np.append(segment.z0, 1.0)
     shaped = blocks.reshape(layout.length, layout.chunks, n + 1, n + 1)
-    states = layout.natural(scan_blocks(shaped, x0))[:n_steps + 1, :n]
+    states = layout.natural(scan(shaped, x0))[:n_steps + 1, :n]
     head = (np.einsum("ki,ki->k", head_row[:, :n], states[:-1])
             + np.einsum("ki,ki->k", head_row[:, n:], segment.inputs))
     return Tape(mean_current_a=mean, index=index, alpha=alpha, layout=layout, blocks=shaped,

@@ -3,7 +3,10 @@
 The gradient is checked in two parts whose product is the full chain rule:
 
 * the plant and objective part ``dJ/dm`` (step-mean currents): along ``n_directions``
-  random directions (Gaussian, scaled to a largest entry of 1), the central difference
+  random directions (uniform random magnitudes in ``[0, 1]`` with the signs of the adjoint
+  gradient, so that ``g . d`` is far from zero even near an optimum, where a Gaussian
+  direction's ``g . d`` nearly cancels and the relative error would measure only rounding
+  of the objective), the central difference
   ``(J(m + h d) - J(m - h d)) / 2h`` with ``h = 0.4 dI`` at a point whose currents sit at the
   *midpoints* of their 1 mA cells (the given point moved by at most 0.5 mA), so that no
   perturbed current crosses a level: the surrogate is smooth there and the difference has
@@ -51,8 +54,7 @@ def gradient_check(segment: Segment, objective: Objective, past: PastSums,
     step = 0.4 * di
     worst = 0.0
     for _ in range(int(n_directions)):
-        d = rng.standard_normal(point.size)
-        d /= np.max(np.abs(d))
+        d = rng.uniform(0.0, 1.0, point.size) * np.sign(grad)
         fd = (value(point + step * d) - value(point - step * d)) / (2.0 * step)
         ad = float(grad @ d)
         worst = max(worst, abs(fd - ad) / max(abs(fd), abs(ad), 1e-300))

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from mreseat_core.errors import ParameterError
 
-__all__ = ["BlockLayout", "ltv_scan", "ltv_scan_loop", "scan_blocks"]
+__all__ = ["BlockLayout", "ltv_scan", "ltv_scan_loop", "scan_blocks", "scan_blocks_loop"]
 
 
 class BlockLayout:
@@ -81,6 +81,24 @@ def scan_blocks(blocks: NDArray[np.float64], x0: NDArray[np.float64]) -> NDArray
     for i in range(length):
         np.matmul(blocks[i], states[i], out=states[i + 1])
     return states[:, :, :, 0]
+
+
+def scan_blocks_loop(blocks: NDArray[np.float64], x0: NDArray[np.float64]
+                     ) -> NDArray[np.float64]:
+    """:func:`scan_blocks` as a plain loop of matrix-vector products in time order (the
+    reference of the benchmark: the same result, ``N`` numpy calls)."""
+    length, chunks, m = blocks.shape[0], blocks.shape[1], blocks.shape[2]
+    states = np.empty((length + 1, chunks, m))
+    x = np.asarray(x0, dtype=float).copy()
+    dot = np.dot
+    for c in range(chunks):
+        column = blocks[:, c]
+        for i in range(length):
+            states[i, c] = x
+            x = dot(column[i], x)
+    states[length, :chunks - 1] = states[0, 1:]
+    states[length, chunks - 1] = x
+    return states
 
 
 def ltv_scan(matrices: NDArray[np.float64], x0: NDArray[np.float64], *,
