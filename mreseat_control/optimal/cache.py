@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 __all__ = ["SOLVER_VERSION", "KeyBuilder", "cache_dir", "load_entry", "save_entry"]
 
-SOLVER_VERSION = "limit-2"
+SOLVER_VERSION = "limit-3"
 """Code version of the solver in the cache key."""
 
 

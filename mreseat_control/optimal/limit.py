@@ -14,7 +14,10 @@ Starts
 ------
 Every start of ``starts`` (default 0 A, the best constant current, the stiffness-switching
 trajectory, the 50-segment bound) gets ``screen_iter`` iterations; the best of them then
-continues to ``max_iter`` iterations in all. The outcome is at least as good as the best
+continues to ``max_iter`` iterations in all (L-BFGS-B's relative-reduction test is off,
+``ftol=0``: a fresh L-BFGS-B's first step is tiny and would otherwise stop a continuation
+at once; the iteration budget, the projected-gradient test and a failed line search stop
+it). The outcome is at least as good as the best
 start (a step that does not lower the objective is never accepted by L-BFGS-B's line
 search, and the start point is kept if the result were worse).
 
@@ -258,7 +261,7 @@ def semi_active_limit(excitation: FloorExcitation, config: SimulationConfig | No
             iters = int(screen_iter) if len(applied_starts) > 1 else int(max_iter)
             res = scipy.optimize.minimize(fun, x0, jac=True, method="L-BFGS-B", bounds=bounds,
                                           options={"maxiter": iters, "maxfun": 3 * iters,
-                                                   "ftol": 1e-13, "gtol": 1e-12})
+                                                   "ftol": 0.0, "gtol": 1e-12})
             x, f = (res.x, float(res.fun)) if float(res.fun) <= f0 else (x0, f0)
             results[name] = (x, f)
             rec = outcomes[name]
@@ -277,7 +280,7 @@ def semi_active_limit(excitation: FloorExcitation, config: SimulationConfig | No
             res = scipy.optimize.minimize(fun, x_best, jac=True, method="L-BFGS-B",
                                           bounds=bounds,
                                           options={"maxiter": remaining, "maxfun": 3 * remaining,
-                                                   "ftol": 1e-13, "gtol": 1e-12})
+                                                   "ftol": 0.0, "gtol": 1e-12})
             if float(res.fun) <= f_best:
                 x_best, f_best = res.x, float(res.fun)
             outcomes[name][2] += int(res.nit)
