@@ -3,11 +3,14 @@
     .venv/bin/python bench/bench_limit.py [--json]
 
 * the whole solver, ``semi_active_limit`` with its defaults (starts 0 A, best constant,
-  stiffness switching, 50-segment bound; 25 screening iterations each, 300 in all) on
-  bell412-noise, seed 0, 10 s at 1 kHz (10 000 steps = 10 000 variables), cache off:
-  **target under 60 s wall time**; its CPU time, the time of the starts alone (mostly the
-  segment bound), iterations, forward+adjoint passes, the achieved Wk aw (re-simulated by
-  the engine) against passive 0 A, and the gradient-check error;
+  stiffness switching, the 50-segment optimum by adjoint gradients; 25 screening iterations
+  each, 300 in all) on bell412-noise, seed 0, 10 s at 1 kHz (10 000 steps = 10 000
+  variables), cache off: **target under 60 s wall time**; its CPU time, the time of the
+  default starts alone, iterations, forward+adjoint passes, the achieved Wk aw (re-simulated
+  by the engine) against passive 0 A, and the gradient-check error;
+* the 50-segment start both ways: by adjoint gradients (``segments``, the default) and the
+  old :func:`~mreseat_control.bound.offline_bound` by finite differences (``bound``), time
+  and value;
 * one forward + adjoint pass on that record (best of 5), beside the same pass with the
   time-varying recursion as a plain Python loop of 13 x 13 matrix-vector products
   (``scan_blocks_loop``) instead of the chunked scan: the measurement behind the choice.
@@ -52,6 +55,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run the measurements and print the table."""
     import numpy as np
 
+    from mreseat_control.bound import TrajectoryController
     from mreseat_control.optimal import semi_active_limit
     from mreseat_control.optimal.adjoint import adjoint
     from mreseat_control.optimal.forward import forward
@@ -91,8 +95,15 @@ def main(argv: list[str] | None = None) -> int:
     c0 = time.process_time()
     t0 = time.perf_counter()
     start_commands(START_NAMES, ex, cfg, 2.0)
-    table.row("starts alone (wall)", time.perf_counter() - t0, "s", "-", None)
-    table.row("starts alone (CPU)", time.process_time() - c0, "s", "-", None)
+    table.row("default starts alone (wall)", time.perf_counter() - t0, "s", "-", None)
+    table.row("default starts alone (CPU)", time.process_time() - c0, "s", "-", None)
+    for name in ("segments", "bound"):
+        c0 = time.process_time()
+        commands = start_commands([name], ex, cfg, 2.0)[name]
+        spent = time.process_time() - c0
+        aw = compute_metrics(simulate(ex, TrajectoryController(commands), cfg)).head_aw_m_s2
+        table.row(f"start {name!r} (CPU)", spent, "s", "-", None)
+        table.row(f"start {name!r} Wk aw", aw, "m/s^2", "-", None)
 
     before = cpu_times()
     load = os.getloadavg()[0]

@@ -36,6 +36,7 @@ from mreseat_control.optimal.scan import (
     scan_blocks,
     scan_blocks_loop,
 )
+from mreseat_control.optimal.starts import _segment_optimum
 from mreseat_control.optimal.tables import analytic_derivative
 from mreseat_control.registry import make_controller
 from mreseat_core.errors import ParameterError
@@ -166,6 +167,10 @@ def test_limit_beats_best_constant_and_segment_bound(family):
     limit = _limit_short(ex)
     best = find_best_constant_current(ex, n_grid=11)
     bound = offline_bound(ex, n_segments=10, max_iter=10)
+    # the "segments" start (the bound's problem by adjoint gradients) finds the same optimum
+    segments = _segment_optimum(ex, None, 2.0, n_segments=10, max_iter=10)
+    segments_aw = compute_metrics(simulate(ex, TrajectoryController(segments))).head_aw_m_s2
+    assert segments_aw <= bound.head_aw_m_s2 * (1.0 + 1e-6)
     assert np.isfinite(limit.value)
     assert limit.value > 0.0
     assert limit.value < best.value

@@ -13,13 +13,13 @@ linearly between neighbouring 1 mA levels, :mod:`.tables`) from the adjoint (:mo
 Starts
 ------
 Every start of ``starts`` (default 0 A, the best constant current, the stiffness-switching
-trajectory, the 50-segment bound) gets ``screen_iter`` iterations; the best of them then
-continues to ``max_iter`` iterations in all (L-BFGS-B's relative-reduction test is off,
-``ftol=0``: a fresh L-BFGS-B's first step is tiny and would otherwise stop a continuation
-at once; the iteration budget, the projected-gradient test and a failed line search stop
-it). The outcome is at least as good as the best
-start (a step that does not lower the objective is never accepted by L-BFGS-B's line
-search, and the start point is kept if the result were worse).
+trajectory, the 50-segment optimum; :data:`~mreseat_control.optimal.starts.START_NAMES`)
+gets ``screen_iter`` iterations; the best of them then continues to ``max_iter`` iterations
+in all (L-BFGS-B's relative-reduction test is off, ``ftol=0``: a fresh L-BFGS-B's first step
+is tiny and would otherwise stop a continuation at once; the iteration budget, the
+projected-gradient test and a failed line search stop it). The outcome is at least as good
+as the best start (a step that does not lower the objective is never accepted by
+L-BFGS-B's line search, and the start point is kept if the result were worse).
 
 Windows
 -------
