@@ -82,6 +82,8 @@ def command(args: argparse.Namespace) -> int:
         options["excitation"] = excitation
     if "config" in accepted:
         options["config"] = config
+    if "progress" in accepted:  # an offline solve (the per-step limit) shows its own bar
+        options["progress"] = not args.json
     controller = make_controller(args.controller, **options)
     result = simulate(excitation, controller, config, progress=not args.json)
     metrics = compute_metrics(result)

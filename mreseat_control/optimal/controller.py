@@ -25,18 +25,19 @@ class LimitController(TrajectoryController):
         ``seed``, or the record itself).
     config : SimulationConfig, optional
         The run's switches (delay, coil, MRE frequency); the limit is solved for them.
-    objective, max_iter, cache
-        As :func:`~mreseat_control.optimal.semi_active_limit`.
+    objective, max_iter, cache, progress
+        As :func:`~mreseat_control.optimal.semi_active_limit` (``mreseat simulate`` sets
+        ``progress`` unless ``--json``).
     """
 
     def __init__(self, excitation: FloorExcitation | str = "bell412-noise", *,
                  duration_s: float = 10.0, seed: int = 0,
                  config: SimulationConfig | None = None, objective: str = "aw",
-                 max_iter: int = 300, cache: bool = True) -> None:
+                 max_iter: int = 300, cache: bool = True, progress: bool = False) -> None:
         if isinstance(excitation, str):
             from mreseat_plant.excitation.profiles import make_excitation
 
             excitation = make_excitation(excitation, duration_s, 1000.0, seed)
         self.limit = semi_active_limit(excitation, config, objective=objective,
-                                       max_iter=max_iter, cache=cache)
+                                       max_iter=max_iter, cache=cache, progress=progress)
         super().__init__(self.limit.currents_a, name="limit")

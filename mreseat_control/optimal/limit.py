@@ -190,7 +190,7 @@ def semi_active_limit(excitation: FloorExcitation, config: SimulationConfig | No
     cache : bool
         Read and write the disk cache (:mod:`.cache`).
     progress : bool
-        A tqdm bar on stderr (per start and window).
+        A tqdm bar on stderr (per start and window; silent when stderr is not a terminal).
 
     Raises
     ------
@@ -224,12 +224,16 @@ def semi_active_limit(excitation: FloorExcitation, config: SimulationConfig | No
                       start_trajectories.items()}
     fs = excitation.fs_hz
     plan = _windows(problem.n_steps, max(1, round(window_s * fs)), round(overlap_s * fs))
+    multi = len(applied_starts) > 1
+    remaining = int(max_iter) - int(screen_iter) if multi else 0
+    budget = len(applied_starts) * int(screen_iter) + max(remaining, 0) if multi else int(
+        max_iter)
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(plan) * len(applied_starts), desc="limit", file=sys.stderr,
-                   unit="start")
+        bar = tqdm(total=len(plan) * budget, desc="limit", file=sys.stderr, unit="iter",
+                   disable=None)  # silent when stderr is not a terminal
     d = problem.delay_steps
     best_applied = np.empty(problem.n_steps)
     z, coil_now = problem.z0, problem.initial_current_a
@@ -238,6 +242,11 @@ def semi_active_limit(excitation: FloorExcitation, config: SimulationConfig | No
     total_iter = total_eval = 0
     chosen = ""
     grad_error = math.nan
+
+    def tick(intermediate_result: scipy.optimize.OptimizeResult) -> None:
+        if bar is not None:
+            bar.update(1)
+
     for w_index, (start, stop, commit) in enumerate(plan):
         segment = problem.segment(start, stop, z, coil_now)
         lo = max(start, d) - start  # the first `lo` steps apply the initial current
@@ -258,10 +267,11 @@ def semi_active_limit(excitation: FloorExcitation, config: SimulationConfig | No
         for name, applied in applied_starts.items():
             x0 = applied[start + lo:stop]
             f0 = fun(x0)[0]
-            iters = int(screen_iter) if len(applied_starts) > 1 else int(max_iter)
+            iters = int(screen_iter) if multi else int(max_iter)
             res = scipy.optimize.minimize(fun, x0, jac=True, method="L-BFGS-B", bounds=bounds,
                                           options={"maxiter": iters, "maxfun": 3 * iters,
-                                                   "ftol": 0.0, "gtol": 1e-12})
+                                                   "ftol": 0.0, "gtol": 1e-12},
+                                          callback=tick)
             x, f = (res.x, float(res.fun)) if float(res.fun) <= f0 else (x0, f0)
             results[name] = (x, f)
             rec = outcomes[name]
@@ -271,16 +281,14 @@ def semi_active_limit(excitation: FloorExcitation, config: SimulationConfig | No
             rec[3] += int(res.nfev) + 1
             total_iter += int(res.nit)
             total_eval += int(res.nfev) + 1
-            if bar is not None:
-                bar.update(1)
         name = min(results, key=lambda k: results[k][1])
         x_best, f_best = results[name]
-        remaining = int(max_iter) - int(screen_iter)
-        if len(applied_starts) > 1 and remaining > 0:
+        if multi and remaining > 0:
             res = scipy.optimize.minimize(fun, x_best, jac=True, method="L-BFGS-B",
                                           bounds=bounds,
                                           options={"maxiter": remaining, "maxfun": 3 * remaining,
-                                                   "ftol": 0.0, "gtol": 1e-12})
+                                                   "ftol": 0.0, "gtol": 1e-12},
+                                          callback=tick)
             if float(res.fun) <= f_best:
                 x_best, f_best = res.x, float(res.fun)
             outcomes[name][2] += int(res.nit)
@@ -289,6 +297,9 @@ def semi_active_limit(excitation: FloorExcitation, config: SimulationConfig | No
                 outcomes[name][1] = f_best
             total_iter += int(res.nit)
             total_eval += int(res.nfev)
+        if bar is not None:  # a start that stopped early leaves part of the budget unused
+            bar.n = (w_index + 1) * budget
+            bar.refresh()
         chosen = name if w_index == 0 else chosen
         window_applied = np.concatenate([prefix, np.clip(x_best, 0.0, problem.max_current_a)])
         if w_index == 0:
