@@ -26,6 +26,7 @@ from mreseat_control.best_constant import find_best_constant_current
 from mreseat_control.bound import TrajectoryController, offline_bound
 from mreseat_control.optimal import semi_active_limit
 from mreseat_control.optimal.adjoint import adjoint
+from mreseat_control.optimal.cache import cache_dir
 from mreseat_control.optimal.forward import forward
 from mreseat_control.optimal.objective import Objective
 from mreseat_control.optimal.problem import RecordProblem, commands_from_applied
@@ -224,6 +225,11 @@ def test_cache_registry_and_cli(record, capsys, monkeypatch):
     np.testing.assert_array_equal(first.currents_a, again.currents_a)
     assert again.value == first.value
     assert again.cache_key == first.cache_key
+    (cache_dir() / f"{first.cache_key}.npz").write_bytes(b"damaged")
+    rebuilt = semi_active_limit(record, starts=("zero",), max_iter=5)
+    assert not rebuilt.from_cache  # a damaged entry is recomputed (and rewritten)
+    np.testing.assert_array_equal(rebuilt.currents_a, first.currents_a)
+    assert semi_active_limit(record, starts=("zero",), max_iter=5).from_cache
     other = semi_active_limit(record, starts=("zero",), max_iter=6)
     assert not other.from_cache
     assert other.cache_key != first.cache_key

@@ -75,6 +75,7 @@ def save_entry(key: str, arrays: dict[str, NDArray[np.float64]], meta: dict[str,
                ) -> Path | None:
     """Write an entry atomically (temporary file, then rename); None if it cannot be written."""
     directory = cache_dir()
+    tmp: str | None = None
     try:
         directory.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
@@ -83,5 +84,7 @@ def save_entry(key: str, arrays: dict[str, NDArray[np.float64]], meta: dict[str,
         final = directory / f"{key}.npz"
         os.replace(tmp, final)
     except OSError:
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
         return None
     return final

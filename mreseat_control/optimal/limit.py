@@ -218,7 +218,10 @@ def semi_active_limit(excitation: FloorExcitation, config: SimulationConfig | No
     if cache:
         hit = load_entry(key)
         if hit is not None:
-            return _from_entry(hit, key)
+            try:
+                return _from_entry(hit, key)
+            except (KeyError, TypeError, ValueError, AssertionError):
+                pass  # a damaged entry: recompute and rewrite it
     start_trajectories = start_commands(starts, excitation, cfg, float(max_current_a))
     applied_starts = {k: applied_from_commands(problem, v) for k, v in
                       start_trajectories.items()}

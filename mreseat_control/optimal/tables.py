@@ -84,12 +84,6 @@ class LevelTable:
         index = np.minimum(np.floor(scaled).astype(np.intp), self.n_levels - 2)
         return index, scaled - index
 
-    def interpolated_step(self, current_a: float) -> NDArray[np.float64]:
-        """``S(I)`` of the surrogate at one current [A] (14 x 16)."""
-        index, alpha = self.cell(np.array([current_a]))
-        out: NDArray[np.float64] = self.step[index[0]] + alpha[0] * self.d_step[index[0]]
-        return out
-
 
 def _difference(table: NDArray[np.float64]) -> NDArray[np.float64]:
     out = np.zeros_like(table)
