@@ -275,10 +275,26 @@ def harmonic(
                            -(s @ (amps / omega**2)), t)
 
 
-def bell412(duration_s: float, fs_hz: float, *, scale: float = 1.0) -> FloorExcitation:
-    """Bell-412 N/rev floor vibration of thesis Table 5.1 (section 5.6.1)."""
-    amps = np.asarray(BELL412_AMPLITUDES_G) * STANDARD_GRAVITY_M_PER_S2 * float(scale)
-    return harmonic(BELL412_FREQS_HZ, amps, duration_s, fs_hz, name="bell412")
+def bell412(duration_s: float, fs_hz: float, *, scale: float = 1.0,
+            rotor_speed_scale: float = 1.0) -> FloorExcitation:
+    """Bell-412 N/rev floor vibration of thesis Table 5.1 (section 5.6.1).
+
+    Parameters
+    ----------
+    duration_s, fs_hz : float
+        Length [s] and rate [Hz].
+    scale : float
+        Factor on every Table 5.1 amplitude (default 1).
+    rotor_speed_scale : float
+        Factor on the rotor speed (default 1: the 5.4 Hz rotor of Table 5.1). The harmonics
+        stay N/rev, so every frequency is multiplied by it (1.03 = rotor speed +3 %); their
+        acceleration amplitudes are kept (the Table 5.1 values at the new frequencies).
+    """
+    gain = require_positive("scale", scale)
+    speed = require_positive("rotor_speed_scale", rotor_speed_scale)
+    amps = np.asarray(BELL412_AMPLITUDES_G) * STANDARD_GRAVITY_M_PER_S2 * gain
+    freqs = np.asarray(BELL412_FREQS_HZ) * speed
+    return harmonic(freqs, amps, duration_s, fs_hz, name="bell412")
 
 
 def noise(

@@ -72,6 +72,23 @@ class HumanParameters:
         """Total human mass [kg] (60.67 kg for Table 2.1)."""
         return self.m1_kg + self.m2_kg + self.m3_kg + self.m4_kg
 
+    def scaled_to_mass(self, total_mass_kg: float) -> HumanParameters:
+        """The same occupant with every mass scaled so that the total is ``total_mass_kg``.
+
+        Reading (docs/controllers.md, held-out occupants): "an occupant of M kg" is the seated
+        mass the seat carries, the quantity the thesis calls the "total human mass" (60.67 kg
+        for Table 2.1, section 2.2 and Eq. 4-31). The four masses are multiplied by
+        ``M / total_mass_kg`` (their proportions kept); stiffness and damping stay those of
+        Table 2.1, so a heavier occupant has lower body resonances, as measured apparent
+        masses show.
+        """
+        target = require_positive("total_mass_kg", total_mass_kg, "kg")
+        factor = target / self.total_mass_kg
+        values = self.to_dict()
+        for key in ("m1_kg", "m2_kg", "m3_kg", "m4_kg"):
+            values[key] *= factor
+        return HumanParameters(**values)
+
     @classmethod
     def from_yaml(cls, path: str | Path) -> HumanParameters:
         """Load parameters from a YAML mapping with the field names of this class.

@@ -8,6 +8,7 @@ from functools import lru_cache
 
 from mreseat_core.errors import ParameterError
 from mreseat_core.validation import require_non_negative, require_positive
+from mreseat_plant.models.human import HEAD, LOWER_TORSO, UPPER_TORSO, VISCERA, HumanParameters
 from mreseat_plant.simulation.coil import CoilDriverParameters
 from mreseat_plant.simulation.plant import DISCRETISATIONS, DiscretePlant
 
@@ -65,6 +66,10 @@ class SimulationConfig:
         Current quantum of the cached discrete levels [A] (default 1 mA).
     freq_resolution_hz : float
         Frequency quantum of the cached discrete levels [Hz] (default 0.1 Hz).
+    occupant : HumanParameters or None
+        The seated occupant of the default plant; ``None`` = thesis Table 2.1. Every run
+        that builds its plant from the config (``simulate``, ``simulate_batch``, the
+        stepper, offline references tuned with the config) then carries this occupant.
     """
 
     discretisation: str = "foh"
@@ -78,6 +83,7 @@ class SimulationConfig:
     initial_current_a: float = 0.0
     current_resolution_a: float = 1e-3
     freq_resolution_hz: float = 0.1
+    occupant: HumanParameters | None = None
 
     def __post_init__(self) -> None:
         if self.discretisation not in DISCRETISATIONS:
@@ -110,6 +116,9 @@ class SimulationConfig:
         require_non_negative("initial_current_a", self.initial_current_a, "A")
         require_positive("current_resolution_a", self.current_resolution_a, "A")
         require_positive("freq_resolution_hz", self.freq_resolution_hz, "Hz")
+        if self.occupant is not None and not isinstance(self.occupant, HumanParameters):
+            msg = f"occupant={self.occupant!r} is not HumanParameters or None"
+            raise ParameterError(msg)
 
     @property
     def ideal_coil(self) -> bool:
@@ -119,8 +128,17 @@ class SimulationConfig:
 
 @lru_cache(maxsize=8)
 def _default_plant(dt_s: float, discretisation: str, current_resolution_a: float,
-                   freq_resolution_hz: float) -> DiscretePlant:
-    return DiscretePlant(None, None, dt_s=dt_s, discretisation=discretisation,
+                   freq_resolution_hz: float, occupant: HumanParameters | None,
+                   ) -> DiscretePlant:
+    model = mre = None
+    if occupant is not None:
+        from mreseat_plant.models.seat import mre_seat_model
+        from mreseat_plant.mre.isolator import default_isolator_path, load_isolator_file
+
+        packaged = load_isolator_file(default_isolator_path())
+        mre = packaged.isolator
+        model = mre_seat_model(0.0, 0.0, seat=packaged.seat, human=occupant)
+    return DiscretePlant(model, mre, dt_s=dt_s, discretisation=discretisation,
                          current_resolution_a=current_resolution_a,
                          freq_resolution_hz=freq_resolution_hz)
 
@@ -128,11 +146,19 @@ def _default_plant(dt_s: float, discretisation: str, current_resolution_a: float
 def default_plant_for(config: SimulationConfig, dt_s: float) -> DiscretePlant:
     """The thesis seat (packaged isolator) discretised as ``config`` asks, at ``dt_s`` [s].
 
-    Plants are cached (their level matrices are the expensive part), keyed by the step and
-    the discretisation options.
+    Plants are cached (their level matrices are the expensive part), keyed by the step,
+    the discretisation options and the occupant.
     """
     return _default_plant(float(dt_s), config.discretisation, config.current_resolution_a,
-                          config.freq_resolution_hz)
+                          config.freq_resolution_hz, config.occupant)
+
+
+def _carries(plant: DiscretePlant, occupant: HumanParameters) -> bool:
+    """Whether the occupant masses of ``plant`` are those of ``occupant``."""
+    masses = {HEAD: occupant.m4_kg, UPPER_TORSO: occupant.m3_kg, VISCERA: occupant.m2_kg,
+              LOWER_TORSO: occupant.m1_kg}
+    return all(float(plant.model.mass_kg[plant.model.index(dof)]) == mass
+               for dof, mass in masses.items())
 
 
 def plant_for(plant: DiscretePlant | None, config: SimulationConfig, dt_s: float) -> DiscretePlant:
@@ -141,10 +167,16 @@ def plant_for(plant: DiscretePlant | None, config: SimulationConfig, dt_s: float
     Raises
     ------
     ParameterError
-        ``plant`` was discretised differently from ``config.discretisation``.
+        ``plant`` was discretised differently from ``config.discretisation``, or a plant
+        other than the config's own default is given with ``config.occupant``.
     """
     if plant is None:
         return default_plant_for(config, dt_s)
+    if config.occupant is not None and not _carries(plant, config.occupant):
+        msg = ("config.occupant is set and the given plant carries another occupant; give the "
+               "occupant in one place (the config's occupant builds the plant, or build the "
+               "plant with it)")
+        raise ParameterError(msg)
     if plant.discretisation != config.discretisation:
         msg = (f"plant discretisation {plant.discretisation!r} differs from config "
                f"discretisation {config.discretisation!r}")
