@@ -37,6 +37,7 @@ SWITCHING = EvaluatedController("stiffness-switching", "stiffness-switching", Tr
 # The segment bound on a short grid: a real offline optimisation, cheap enough for a test.
 SMALL_BOUND = EvaluatedController("bound", "bound", False, {"n_segments": 10, "max_iter": 3},
                                   costly=True)
+TINY_BOUND = replace(SMALL_BOUND, options={"n_segments": 2, "max_iter": 2})
 SHORT_NOISE = EvaluationCase("noise 1 s", "noise", 1.0, (0, 1, 2), False, "short")
 
 
@@ -60,7 +61,8 @@ def test_paired_reductions_helps_and_shares_by_hand() -> None:
     stats = reduction_stats(passive, ctrl)
     assert stats.mean_pct == pytest.approx(40.0 / 3.0)
     assert stats.low_pct < 0.0 < stats.mean_pct  # s = 10.4 %: the interval holds 0
-    assert not stats.helps and not stats.harms
+    assert not stats.helps
+    assert not stats.harms
     assert share_of_limit(passive, ctrl, limit) == pytest.approx(0.12 / 0.35)
     assert share_of_limit(passive, passive, limit) == 0.0
     assert share_of_limit(passive, limit, limit) == 1.0
@@ -83,20 +85,25 @@ def test_reductions_are_paired_on_the_same_seeds() -> None:
     # A controller equal to passive gives exactly 0 % with a zero-width interval.
     assert fake["reduction_vs_passive_pct"] == 0.0
     assert fake["reduction_ci95_low_pct"] == fake["reduction_ci95_high_pct"] == 0.0
-    assert fake["share_of_limit"] == 0.0 and not fake["helps"] and not fake["harms"]
+    assert fake["share_of_limit"] == 0.0
+    assert not fake["helps"]
+    assert not fake["harms"]
     # 1 A against 0 A, recomputed here record by record with simulate().
     direct = [100 * (_direct_aw(SHORT_NOISE, s, 0.0) - _direct_aw(SHORT_NOISE, s, 1.0))
               / _direct_aw(SHORT_NOISE, s, 0.0) for s in SHORT_NOISE.seeds]
     high = rows["passive-1A"]
-    assert high["seeds"] == [0, 1, 2] and high["limit_seeds"] == [0, 1]
+    assert high["seeds"] == [0, 1, 2]
+    assert high["limit_seeds"] == [0, 1]
     assert high["reduction_vs_passive_pct"] == pytest.approx(float(np.mean(direct)), rel=1e-9)
     _, low, up = t_interval(direct)
     assert (high["reduction_ci95_low_pct"], high["reduction_ci95_high_pct"]) == pytest.approx(
         (low, up), rel=1e-9)
     # The limit reference ran on the two limit seeds only; its share of itself is 1.
     bound = rows["bound"]
-    assert bound["seeds"] == [0, 1] and bound["share_of_limit"] == 1.0
-    assert bound["causal"] is False and bound["limit_reference"] == "bound"
+    assert bound["seeds"] == [0, 1]
+    assert bound["share_of_limit"] == 1.0
+    assert bound["causal"] is False
+    assert bound["limit_reference"] == "bound"
     passive_on_limit_seeds = np.mean([_direct_aw(SHORT_NOISE, s, 0.0) for s in (0, 1)])
     assert bound["passive_head_aw_m_s2"] == pytest.approx(passive_on_limit_seeds, rel=1e-9)
 
@@ -131,7 +138,8 @@ def test_held_out_builders_produce_what_they_say() -> None:
     rms = {n: float(np.std(held[n].build_excitation(0).accel_m_per_s2))
            for n in ("bell412 x0.5", "bell412 x2")}
     ref = float(np.std(tuning["bell412"].build_excitation(0).accel_m_per_s2))
-    assert rms["bell412 x0.5"] / ref == pytest.approx(0.5) and rms["bell412 x2"] / ref == 2.0
+    assert rms["bell412 x0.5"] / ref == pytest.approx(0.5)
+    assert rms["bell412 x2"] / ref == 2.0
     # The 98 kg occupant: every Table 2.1 mass x 98 / 60.67, in the plant the case simulates.
     plant = default_plant_for(held["bell412-noise 98 kg"].config(), 1e-3)
     table21 = HumanParameters()
@@ -146,10 +154,11 @@ def test_held_out_builders_produce_what_they_say() -> None:
         moving = np.flatnonzero(ex.displacement_m != 0.0)
         assert (moving[-1] - moving[0] + 2) * ex.dt_s == pytest.approx(length_s, abs=2e-3)
     coil = held["bell412-noise lag"].config().coil
-    assert coil is not None and coil.time_constant_s == 0.02
+    assert coil is not None
+    assert coil.time_constant_s == 0.02
     assert held["noise s100-109"].seeds == tuple(range(100, 110))
-    assert all(c.held_out for c in held.values()) and not any(c.held_out
-                                                               for c in tuning.values())
+    assert all(c.held_out for c in held.values())
+    assert not any(c.held_out for c in tuning.values())
 
 
 def _short(case: EvaluationCase) -> EvaluationCase:
@@ -162,7 +171,7 @@ def test_cli_json_is_one_document_with_typed_rows(
     monkeypatch.setattr(cases_module, "tuning_cases",
                         lambda: tuple(_short(c) for c in tuning_cases()))
     monkeypatch.setattr(controllers_module, "EVALUATED_CONTROLLERS",
-                        (PASSIVE_ROW, SWITCHING, SMALL_BOUND))
+                        (PASSIVE_ROW, SWITCHING, TINY_BOUND))
     argv = ["compare-thesis", "--controllers", "--cases", "tuning", "--seeds", "2",
             "--limit-seeds", "1", "--jobs", "1"]
     assert main([*argv, "--json"]) == 0
@@ -175,12 +184,14 @@ def test_cli_json_is_one_document_with_typed_rows(
         for key, kind in types.items():
             assert isinstance(row[key], kind), (key, row[key])
         assert row["share_of_limit"] is None or isinstance(row["share_of_limit"], float)
-        assert row["held_out"] is False and row["limit_reference"] in ("limit", "bound")
+        assert row["held_out"] is False
+        assert row["limit_reference"] in ("limit", "bound")
         if row["controller"] == PASSIVE:
             assert row["share_of_limit"] in (0.0, None)
         if row["controller"] == "bound":
             assert row["share_of_limit"] in (1.0, None)
     noise = [r for r in rows if r["case"] == "noise"]
-    assert noise[0]["seeds"] == [0, 1] and noise[-1]["seeds"] == [0]
+    assert noise[0]["seeds"] == [0, 1]
+    assert noise[-1]["seeds"] == [0]
     for bad in (["--seeds", "0"], ["--seeds", "2", "--limit-seeds", "3"]):
         assert main(["compare-thesis", "--controllers", *bad]) == 2
