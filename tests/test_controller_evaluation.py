@@ -195,3 +195,16 @@ def test_cli_json_is_one_document_with_typed_rows(
     assert noise[-1]["seeds"] == [0]
     for bad in (["--seeds", "0"], ["--seeds", "2", "--limit-seeds", "3"]):
         assert main(["compare-thesis", "--controllers", *bad]) == 2
+
+
+def test_config_occupant_and_a_plant_of_another_occupant_are_refused() -> None:
+    from mreseat_plant.simulation.config import SimulationConfig, plant_for
+
+    heavy = SimulationConfig(occupant=HumanParameters().scaled_to_mass(98.0))
+    default = default_plant_for(SimulationConfig(), 1e-3)
+    with pytest.raises(ParameterError, match="carries another occupant"):
+        plant_for(default, heavy, 1e-3)
+    own = default_plant_for(heavy, 1e-3)
+    assert plant_for(own, heavy, 1e-3) is own
+    with pytest.raises(ParameterError, match="total_mass_kg"):
+        HumanParameters().scaled_to_mass(0.0)
