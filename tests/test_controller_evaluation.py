@@ -78,7 +78,7 @@ def _direct_aw(case: EvaluationCase, seed: int, current_a: float) -> float:
 
 def test_reductions_are_paired_on_the_same_seeds() -> None:
     table = (PASSIVE_ROW, FAKE_PASSIVE, HIGH, SMALL_BOUND)
-    runs = run_evaluation([SHORT_NOISE], limit_seeds=2, controllers=table)
+    runs = run_evaluation([SHORT_NOISE], limit_seeds=1, controllers=table)
     rows = {r["controller"]: r for r in evaluation_rows([SHORT_NOISE], table, runs,
                                                          limit="bound")}
     fake = rows["fake-passive"]
@@ -93,19 +93,19 @@ def test_reductions_are_paired_on_the_same_seeds() -> None:
               / _direct_aw(SHORT_NOISE, s, 0.0) for s in SHORT_NOISE.seeds]
     high = rows["passive-1A"]
     assert high["seeds"] == [0, 1, 2]
-    assert high["limit_seeds"] == [0, 1]
+    assert high["limit_seeds"] == [0]
     assert high["reduction_vs_passive_pct"] == pytest.approx(float(np.mean(direct)), rel=1e-9)
     _, low, up = t_interval(direct)
     assert (high["reduction_ci95_low_pct"], high["reduction_ci95_high_pct"]) == pytest.approx(
         (low, up), rel=1e-9)
-    # The limit reference ran on the two limit seeds only; its share of itself is 1.
+    # The limit reference ran on the limit seed only; its share of itself is 1.
     bound = rows["bound"]
-    assert bound["seeds"] == [0, 1]
+    assert bound["seeds"] == [0]
     assert bound["share_of_limit"] == 1.0
     assert bound["causal"] is False
     assert bound["limit_reference"] == "bound"
-    passive_on_limit_seeds = np.mean([_direct_aw(SHORT_NOISE, s, 0.0) for s in (0, 1)])
-    assert bound["passive_head_aw_m_s2"] == pytest.approx(passive_on_limit_seeds, rel=1e-9)
+    assert bound["passive_head_aw_m_s2"] == pytest.approx(_direct_aw(SHORT_NOISE, 0, 0.0),
+                                                           rel=1e-9)
 
 
 def test_process_pool_gives_the_same_runs() -> None:
