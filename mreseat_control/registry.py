@@ -24,6 +24,7 @@ CONTROLLERS: dict[str, str] = {
     "best-constant": "mreseat_control.best_constant:BestConstantController",  # option excitation
     "bound": "mreseat_control.bound:OfflineBoundController",  # offline, option excitation
     "stiffness-switching": "mreseat_control.stiffness_switching:StiffnessSwitchingController",
+    "clipped-optimal": "mreseat_control.clipped_optimal:ClippedOptimalController",  # LQ + Eq. 5-19
 }
 """Name -> ``"module:factory"``. Add one line per controller."""
 
