@@ -25,6 +25,7 @@ CONTROLLERS: dict[str, str] = {
     "bound": "mreseat_control.bound:OfflineBoundController",  # offline, option excitation
     "stiffness-switching": "mreseat_control.stiffness_switching:StiffnessSwitchingController",
     "clipped-optimal": "mreseat_control.clipped_optimal:ClippedOptimalController",  # LQ + Eq. 5-19
+    "predictive": "mreseat_control.predictive:PredictiveController",  # short-horizon MPC
 }
 """Name -> ``"module:factory"``. Add one line per controller."""
 
