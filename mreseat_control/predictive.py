@@ -13,7 +13,8 @@ the level of least expected cost ::
 
 * ``X = [xi; w]``, ``y_w = C X`` the Wk-weighted head acceleration;
 * ``X' P0 X`` the cost-to-go of the passive seat (0 A) from the horizon's end
-  (``P0 = A0' P0 A0 + C'C``, a discrete Lyapunov equation): the candidates are judged as
+  (``P0 = A0' P0 A0 + C'C``, a discrete Lyapunov equation; ``A0' P0 A0`` at the end, as
+  ``y_w[k+H]`` is in the sum already): the candidates are judged as
   "level ``I_i`` now, then the passive seat", a one-step rollout of the passive policy
   (Bertsekas, *Dynamic Programming and Optimal Control*, vol. 1, section 6.4), which can
   only improve on passive where the prediction is right;
@@ -150,7 +151,9 @@ class PredictiveController:
         self.observer = SeatObserver(model)
         base = augmented_seat(model, 0)
         p0 = scipy.linalg.solve_discrete_lyapunov(base.a.T, np.outer(base.c, base.c))
-        evals, evecs = np.linalg.eigh(0.5 * (p0 + p0.T))
+        # y_w[k+H] is costed in the horizon already: terminal = sum_{j>=1} = A0' P0 A0
+        after = base.a.T @ p0 @ base.a
+        evals, evecs = np.linalg.eigh(0.5 * (after + after.T))
         terminal = (evecs * np.sqrt(np.clip(evals, 0.0, None))).T
         self.level_indices = tuple(model.level_index(x) for x in self.levels_a)
         lags = np.arange(horizon) * dt_s
