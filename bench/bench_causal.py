@@ -26,12 +26,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from bench.result_table import ResultTable  # noqa: E402
-from mreseat_control.registry import make_controller  # noqa: E402
-from mreseat_core.interfaces import Measurement  # noqa: E402
-from mreseat_plant.excitation.profiles import make_excitation  # noqa: E402
-from mreseat_plant.simulation import simulate  # noqa: E402
-from mreseat_plant.simulation.config import SimulationConfig  # noqa: E402
+from bench.result_table import ResultTable
+from mreseat_control.registry import make_controller
+from mreseat_core.interfaces import Measurement
+from mreseat_plant.excitation.profiles import make_excitation
+from mreseat_plant.simulation import simulate
+from mreseat_plant.simulation.config import SimulationConfig
 
 TARGET_US = 100.0
 CONTROLLERS = ("clipped-optimal", "predictive", "stiffness-switching")

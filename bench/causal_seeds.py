@@ -20,12 +20,12 @@ import scipy.stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from mreseat_control.registry import make_controller  # noqa: E402
-from mreseat_plant.excitation.profiles import make_excitation  # noqa: E402
-from mreseat_plant.simulation import simulate  # noqa: E402
-from mreseat_plant.simulation.coil import CoilDriverParameters  # noqa: E402
-from mreseat_plant.simulation.config import SimulationConfig  # noqa: E402
-from mreseat_plant.simulation.metrics import compute_metrics  # noqa: E402
+from mreseat_control.registry import make_controller
+from mreseat_plant.excitation.profiles import make_excitation
+from mreseat_plant.simulation import simulate
+from mreseat_plant.simulation.coil import CoilDriverParameters
+from mreseat_plant.simulation.config import SimulationConfig
+from mreseat_plant.simulation.metrics import compute_metrics
 
 DETERMINISTIC = ("bell412", "bump", "sweep")
 

@@ -198,7 +198,8 @@ class PredictiveController:
         v[nx] = floor_now_m_s2
         v[nx + 1:] = floor_ahead_m_s2
         z = self._stacked @ v
-        return np.einsum("ij,ij->i", z, z) + noise_variance * self._noise_cost
+        costs: NDArray[np.float64] = np.einsum("ij,ij->i", z, z) + noise_variance * self._noise_cost
+        return costs
 
     def step(self, measurement: Measurement, dt_s: float) -> float:
         """Estimate, predict, and return the candidate current of least expected cost [A]."""
