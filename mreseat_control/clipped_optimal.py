@@ -41,6 +41,7 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from mreseat_control.causal_model import RelativeSeatModel, SeatObserver, weighting_state_space
+from mreseat_control.harmonic_predictor import HarmonicPredictor
 from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_core.interfaces import Measurement
 from mreseat_core.validation import require_positive
@@ -48,7 +49,7 @@ from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
 from mreseat_plant.simulation.plant import DiscretePlant
 
 __all__ = ["AugmentedSeat", "ClippedOptimalController", "augmented_seat", "current_for_force",
-           "iterate_riccati", "lq_gain"]
+           "floor_model", "iterate_riccati", "lq_gain"]
 
 
 class AugmentedSeat:
@@ -81,6 +82,38 @@ class AugmentedSeat:
         self.e1[:n] = model.gamma1[level]
         self.c = np.concatenate([wk.d * model.head_row, wk.c])
         self.weighting = wk
+
+
+def floor_model(seat: AugmentedSeat, corner_hz: float | None, harmonics_hz: tuple[float, ...],
+                dt_s: float, harmonic_decay_s: float = 10.0
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """``(A, B, C)`` of the seat with the floor acceleration's model appended to the state.
+
+    No corner and no harmonics: the seat alone (white floor acceleration). Otherwise the
+    state gains ``r`` (``r[k+1] = alpha r[k] + w``, ``alpha = exp(-2 pi f_c dt)``, 0 without a
+    corner) and per harmonic ``h = [Re, Im]`` of ``A exp(j w t)`` (``h[k+1] = rho R(w dt) h``,
+    ``rho = exp(-dt / harmonic_decay_s)``); ``a0 = r + sum Re h`` drives the seat through its
+    first-order hold (``e0 a0[k] + e1 a0[k+1]``).
+    """
+    if corner_hz is None and not harmonics_hz:
+        return seat.a, seat.b, seat.c
+    ns = seat.n_state
+    nh = len(harmonics_hz)
+    size = ns + 1 + 2 * nh
+    a = np.zeros((size, size))
+    a[:ns, :ns] = seat.a
+    alpha = 0.0 if corner_hz is None else float(np.exp(-2.0 * np.pi * corner_hz * dt_s))
+    a[:ns, ns] = seat.e0 + alpha * seat.e1
+    a[ns, ns] = alpha
+    rho = float(np.exp(-dt_s / harmonic_decay_s))
+    for i, f in enumerate(harmonics_hz):
+        th = 2.0 * np.pi * f * dt_s
+        rot = rho * np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+        j = ns + 1 + 2 * i
+        a[j:j + 2, j:j + 2] = rot
+        a[:ns, j] = seat.e0 + rot[0, 0] * seat.e1
+        a[:ns, j + 1] = rot[0, 1] * seat.e1
+    return a, np.r_[seat.b, np.zeros(size - ns)], np.r_[seat.c, np.zeros(size - ns)]
 
 
 def augmented_seat(model: RelativeSeatModel, level: int = 0) -> AugmentedSeat:
@@ -157,7 +190,17 @@ class ClippedOptimalController:
     Parameters
     ----------
     force_weight
-        ``rho`` [m/s^2 per N] of the LQ cost ``y_w^2 + rho^2 u^2``.
+        ``rho`` [m/s^2 per N] of the LQ cost ``y_w^2 + rho^2 u^2`` (default 0.01, the best
+        of 0.005 / 0.01 / 0.02 on the tuning seeds, docs/controllers.md).
+    floor_corner_hz
+        None (default): white floor acceleration, no feedforward. A frequency [Hz]: the
+        floor acceleration is modelled as first-order Gauss-Markov noise of that corner
+        (``a0[k+1] = alpha a0[k] + w``) and enters the gain through its measured value.
+    harmonics_hz
+        Known floor harmonics [Hz] (e.g. Table 5.1's) added to the floor model as lightly
+        damped oscillators (10 s decay), their states from the RLS estimate of
+        :class:`~mreseat_control.harmonic_predictor.HarmonicPredictor` (``memory_s``);
+        the floor model's first-order part is then the residual ``a0 - sum harmonics``.
     config
         The simulation's config (its MRE frequency is the model's); default the default.
     plant
@@ -168,12 +211,23 @@ class ClippedOptimalController:
 
     name = "clipped-optimal"
 
-    def __init__(self, force_weight: float = 1e-3, *, config: SimulationConfig | None = None,
+    def __init__(self, force_weight: float = 0.01, *, floor_corner_hz: float | None = None,
+                 harmonics_hz: tuple[float, ...] = (), memory_s: float = 1.0,
+                 config: SimulationConfig | None = None,
                  plant: DiscretePlant | None = None, dt_s: float = 1e-3) -> None:
         self.force_weight = require_positive("force_weight", force_weight, "m/s^2 per N")
+        self.floor_corner_hz = (None if floor_corner_hz is None
+                                else require_positive("floor_corner_hz", floor_corner_hz, "Hz"))
+        self.harmonics_hz = tuple(float(f) for f in harmonics_hz)
+        self.memory_s = require_positive("memory_s", memory_s, "s")
         self._config = config or SimulationConfig()
         self._plant = plant
         self._build(require_positive("dt_s", dt_s, "s"))
+
+    def prewarm(self, dt_s: float) -> None:
+        """Build the model for the node's step now (not in its first control step)."""
+        if abs(dt_s - self.dt_s) > 1e-12:
+            self._build(require_positive("dt_s", dt_s, "s"))
 
     def _build(self, dt_s: float) -> None:
         plant = self._plant if self._plant is not None and abs(self._plant.dt_s - dt_s) < 1e-12 \
@@ -183,9 +237,13 @@ class ClippedOptimalController:
         self.observer = SeatObserver(self.model)
         seat = augmented_seat(self.model, 0)
         self.seat = seat
-        q = np.outer(seat.c, seat.c)
-        self.gain, self.riccati = lq_gain(seat.a, seat.b, q, self.force_weight**2)
-        closed = seat.a - np.outer(seat.b, self.gain)
+        a, b, c = floor_model(seat, self.floor_corner_hz, self.harmonics_hz, dt_s)
+        self._floor_states = a.shape[0] > seat.n_state
+        self.predictor = (HarmonicPredictor(self.harmonics_hz, dt_s, 1, memory_s=self.memory_s)
+                          if self.harmonics_hz else None)
+        q = np.outer(c, c)
+        self.gain, self.riccati = lq_gain(a, b, q, self.force_weight**2)
+        closed = a - np.outer(b, self.gain)
         radius = float(np.max(np.abs(np.linalg.eigvals(closed))))
         if radius >= 1.0:
             msg = f"the LQ closed loop is unstable (spectral radius {radius}); expected < 1"
@@ -196,12 +254,15 @@ class ClippedOptimalController:
         self._delta_c = m.damping_n_s_per_m - m.damping_n_s_per_m[0]
         self._rate_index = m.n_dof + m.connector_index
         self._n = m.n_state
-        self._x = np.zeros(seat.n_state)
+        self._x = np.zeros(a.shape[0])
+        self._n_aug = seat.n_state
         self.reset()
 
     def reset(self) -> None:
         """Forget the observer's and the Wk filter's states."""
         self.observer.reset()
+        if self.predictor is not None:
+            self.predictor.reset()
         self._x[:] = 0.0
         self.last_desired_force_n = 0.0
         """The LQ force ``-K X`` [N] of the last step."""
@@ -219,11 +280,21 @@ class ClippedOptimalController:
         x = self._x
         n = self._n
         x[:n] = xi
+        if self._floor_states:
+            floor = measurement.floor_accel_m_per_s2
+            na = self._n_aug
+            if self.predictor is not None:
+                self.predictor.update(measurement.time_s, floor)
+                harmonic = self.predictor.harmonic_phasors()
+                x[na + 1::2] = harmonic.real
+                x[na + 2::2] = harmonic.imag
+                floor -= float(harmonic.real.sum())
+            x[na] = floor
         desired = float(-self.gain @ x)
         self.last_desired_force_n = desired
         current = current_for_force(desired, measurement.mre_deflection_m,
                                     float(xi[self._rate_index]), m.currents_a,
                                     self._delta_k, self._delta_c)
         wk = self._wk
-        x[n:] = wk.a @ x[n:] + wk.b * head
+        x[n:self._n_aug] = wk.a @ x[n:self._n_aug] + wk.b * head
         return current

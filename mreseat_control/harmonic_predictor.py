@@ -111,6 +111,11 @@ class HarmonicPredictor:
         a_sin = self.theta[1::2]
         return np.hypot(a_cos, a_sin), np.arctan2(a_cos, a_sin)
 
+    def harmonic_phasors(self) -> NDArray[np.complex128]:
+        """``c_i exp(j w_i t_k)`` per harmonic: the real part is its present acceleration."""
+        out: NDArray[np.complex128] = (self.theta[0::2] - 1j * self.theta[1::2]) * self._phasor
+        return out
+
     def predict(self) -> NDArray[np.float64]:
         """Predicted ``a0`` at the next ``horizon_steps`` samples [m/s^2] (the harmonic part)."""
         c = (self.theta[0::2] - 1j * self.theta[1::2]) * self._phasor

@@ -138,6 +138,11 @@ class PredictiveController:
         self._plant = plant
         self._build(require_positive("dt_s", dt_s, "s"))
 
+    def prewarm(self, dt_s: float) -> None:
+        """Build the model for the node's step now (not in its first control step)."""
+        if abs(dt_s - self.dt_s) > 1e-12:
+            self._build(require_positive("dt_s", dt_s, "s"))
+
     def _build(self, dt_s: float) -> None:
         plant = self._plant if self._plant is not None and abs(self._plant.dt_s - dt_s) < 1e-12 \
             else default_plant_for(self._config, dt_s)
