@@ -6,9 +6,11 @@ The law
    plant at 0 A in floor-relative coordinates (:mod:`mreseat_control.causal_model`), with an
    extra force ``u`` on the connector (the MRE force above its 0 A value), is augmented with
    the discrete Wk filter (the one every aw is computed with) driven by the head
-   acceleration: ``X = [xi; w]``, ``X[k+1] = A X[k] + B u[k] + E a0``, ``y_w = C X``. The
-   floor acceleration is modelled as white noise (so the gain has no feedforward part; the
-   harmonics are not modelled here, see :mod:`mreseat_control.predictive`). The gain
+   acceleration: ``X = [xi; w]``, ``X[k+1] = A X[k] + B u[k] + E a0``, ``y_w = C X``, and
+   with a floor model (:func:`floor_model`): the Table 5.1 harmonics as oscillators (states
+   from a running RLS estimate of their amplitudes and phases) plus a first-order
+   Gauss-Markov residual (corner 10 Hz), both measured, so the gain has a feedforward part
+   on the floor (the plain design takes the floor as white: no feedforward). The gain
    minimises ``sum(y_w^2 + rho^2 u^2)``: ``u = -K X``, ``K = (R + B'PB)^-1 B'PA`` with ``P``
    the stabilising solution of the discrete algebraic Riccati equation
    (``scipy.linalg.solve_discrete_are``; a test checks it against the iterated Riccati
@@ -45,6 +47,7 @@ from mreseat_control.harmonic_predictor import HarmonicPredictor
 from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_core.interfaces import Measurement
 from mreseat_core.validation import require_positive
+from mreseat_plant.excitation.profiles import BELL412_FREQS_HZ
 from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
 from mreseat_plant.simulation.plant import DiscretePlant
 
@@ -193,14 +196,16 @@ class ClippedOptimalController:
         ``rho`` [m/s^2 per N] of the LQ cost ``y_w^2 + rho^2 u^2`` (default 0.01, the best
         of 0.005 / 0.01 / 0.02 on the tuning seeds, docs/controllers.md).
     floor_corner_hz
-        None (default): white floor acceleration, no feedforward. A frequency [Hz]: the
-        floor acceleration is modelled as first-order Gauss-Markov noise of that corner
-        (``a0[k+1] = alpha a0[k] + w``) and enters the gain through its measured value.
+        The floor acceleration (its part beyond the harmonics) is modelled as first-order
+        Gauss-Markov noise of this corner [Hz] (``r[k+1] = alpha r[k] + w``; default 10 Hz)
+        and enters the gain through its measured value. None with no harmonics: white floor
+        acceleration, no feedforward (the plain Dyke design).
     harmonics_hz
-        Known floor harmonics [Hz] (e.g. Table 5.1's) added to the floor model as lightly
+        Known floor harmonics [Hz] (default Table 5.1's) added to the floor model as lightly
         damped oscillators (10 s decay), their states from the RLS estimate of
         :class:`~mreseat_control.harmonic_predictor.HarmonicPredictor` (``memory_s``);
-        the floor model's first-order part is then the residual ``a0 - sum harmonics``.
+        ``()`` for none. The defaults are the best of the variants measured on the tuning
+        seeds (docs/controllers.md, "Causal controllers near the limit").
     config
         The simulation's config (its MRE frequency is the model's); default the default.
     plant
@@ -211,8 +216,8 @@ class ClippedOptimalController:
 
     name = "clipped-optimal"
 
-    def __init__(self, force_weight: float = 0.01, *, floor_corner_hz: float | None = None,
-                 harmonics_hz: tuple[float, ...] = (), memory_s: float = 1.0,
+    def __init__(self, force_weight: float = 0.01, *, floor_corner_hz: float | None = 10.0,
+                 harmonics_hz: tuple[float, ...] = BELL412_FREQS_HZ, memory_s: float = 1.0,
                  config: SimulationConfig | None = None,
                  plant: DiscretePlant | None = None, dt_s: float = 1e-3) -> None:
         self.force_weight = require_positive("force_weight", force_weight, "m/s^2 per N")

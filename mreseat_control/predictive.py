@@ -104,7 +104,8 @@ class PredictiveController:
         Prediction horizon [s].
     hold_s
         How long a candidate level is held before the prediction reverts to 0 A [s]
-        (default: the whole horizon).
+        (default 20 ms, the better of 1 / 5 / 20 / 50 ms on tuning seeds 0 and 3; None: the
+        whole horizon).
     harmonics_hz
         Frequencies the floor predictor fits (default Table 5.1's); ``()`` predicts nothing.
     memory_s
@@ -118,7 +119,7 @@ class PredictiveController:
     name = "predictive"
 
     def __init__(self, levels_a: tuple[float, ...] = (0.0, 0.25, 0.5, 1.0, 2.0),
-                 horizon_s: float = 0.05, *, hold_s: float | None = None,
+                 horizon_s: float = 0.05, *, hold_s: float | None = 0.02,
                  harmonics_hz: tuple[float, ...] = BELL412_FREQS_HZ, memory_s: float = 1.0,
                  noise_band_hz: tuple[float, float] = NOISE_BAND_HZ,
                  config: SimulationConfig | None = None, plant: DiscretePlant | None = None,

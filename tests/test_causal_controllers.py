@@ -20,6 +20,7 @@ from mreseat_control.clipped_optimal import (
     ClippedOptimalController,
     augmented_seat,
     current_for_force,
+    floor_model,
     iterate_riccati,
     lq_gain,
 )
@@ -95,6 +96,25 @@ def test_are_gain_equals_the_iterated_riccati_recursion(model: RelativeSeatModel
     assert iterations > 10
     assert np.allclose(k_are, k_it, rtol=1e-6, atol=1e-9 * np.max(np.abs(k_are)))
     assert np.allclose(p_are, p_it, rtol=1e-6, atol=1e-9 * np.max(np.abs(p_are)))
+
+
+def test_floor_model_reproduces_the_seat_driven_by_its_harmonic(
+        model: RelativeSeatModel) -> None:
+    seat = augmented_seat(model, 0)
+    f_hz, amp, phase = 16.2, 0.3, 0.7
+    a, _, _ = floor_model(seat, 10.0, (f_hz,), model.dt_s, harmonic_decay_s=10.0)
+    ns = seat.n_state
+    x = np.zeros(a.shape[0])
+    x[:ns] = np.random.default_rng(2).standard_normal(ns) * 1e-4
+    x[ns + 1], x[ns + 2] = amp * np.cos(phase), amp * np.sin(phase)
+    ref = x[:ns].copy()
+    rho = np.exp(-model.dt_s / 10.0)
+    floor = [amp * rho**k * np.cos(2 * np.pi * f_hz * k * model.dt_s + phase) for k in range(301)]
+    for k in range(300):
+        x = a @ x
+        ref = seat.a @ ref + seat.e0 * floor[k] + seat.e1 * floor[k + 1]
+    assert np.allclose(x[:ns], ref, rtol=1e-9, atol=1e-12)
+    assert x[ns + 1] == pytest.approx(floor[300], rel=1e-9)
 
 
 def test_force_to_current_hits_reachable_forces_and_clips_the_rest(
