@@ -21,7 +21,15 @@ import scipy.stats
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from mreseat_control.registry import make_controller
-from mreseat_plant.excitation.profiles import make_excitation
+from mreseat_plant.excitation.profiles import (
+    BELL412_AMPLITUDES_G,
+    BELL412_FREQS_HZ,
+    STANDARD_GRAVITY_M_PER_S2,
+    FloorExcitation,
+    harmonic,
+    make_excitation,
+    noise,
+)
 from mreseat_plant.simulation import simulate
 from mreseat_plant.simulation.coil import CoilDriverParameters
 from mreseat_plant.simulation.config import SimulationConfig
@@ -57,6 +65,10 @@ def main(argv: list[str] | None = None) -> int:
                         default=["stiffness-switching", "clipped-optimal", "predictive"])
     parser.add_argument("--set", nargs="*", default=[], metavar="NAME.KEY=VALUE")
     parser.add_argument("--coil-tau", type=float, default=None, metavar="S")
+    parser.add_argument("--rotor-scale", type=float, default=1.0,
+                        help="bell412-noise with the Table 5.1 frequencies scaled (held out)")
+    parser.add_argument("--amplitude-scale", type=float, default=1.0,
+                        help="bell412-noise with the Table 5.1 amplitudes scaled (held out)")
     args = parser.parse_args(argv)
     options: dict[str, dict[str, object]] = {}
     for item in args.set:
@@ -67,18 +79,27 @@ def main(argv: list[str] | None = None) -> int:
             if args.coil_tau is not None else None)
     config = SimulationConfig(coil=coil)
     seeds = _seeds(args.seeds)
+
+    def excitation_of(exc: str, duration: float, seed: int) -> FloorExcitation:
+        if exc == "bell412-noise" and (args.rotor_scale != 1.0 or args.amplitude_scale != 1.0):
+            amps = (np.asarray(BELL412_AMPLITUDES_G) * STANDARD_GRAVITY_M_PER_S2
+                    * args.amplitude_scale)
+            return (harmonic(np.asarray(BELL412_FREQS_HZ) * args.rotor_scale, amps, duration,
+                             1000.0) + noise(duration, 1000.0, seed))
+        return make_excitation(exc, duration, 1000.0, seed)
+
     for exc in args.excitations:
         runs = [0] if exc in DETERMINISTIC else seeds
         duration = 2.0 if exc == "bump" else 10.0
         passive = {}
         for seed in runs:
-            excitation = make_excitation(exc, duration, 1000.0, seed)
+            excitation = excitation_of(exc, duration, seed)
             passive[seed] = compute_metrics(
                 simulate(excitation, make_controller("passive"), config)).head_aw_m_s2
         for name in args.controllers:
             reductions = []
             for seed in runs:
-                excitation = make_excitation(exc, duration, 1000.0, seed)
+                excitation = excitation_of(exc, duration, seed)
                 ctrl = make_controller(name, **options.get(name, {}))
                 aw = compute_metrics(simulate(excitation, ctrl, config)).head_aw_m_s2
                 reductions.append(100.0 * (aw - passive[seed]) / passive[seed])
