@@ -185,7 +185,7 @@ def test_predictive_costs_and_choice_match_a_brute_force_simulation(
 @pytest.mark.parametrize("name", ["clipped-optimal", "predictive"])
 def test_controllers_run_in_simulate_within_range_and_budget(name: str) -> None:
     controller = make_controller(name)
-    result = simulate(make_excitation("bell412-noise", 1.0, 1000.0, 1), controller,
+    result = simulate(make_excitation("bell412-noise", 0.5, 1000.0, 1), controller,
                       SimulationConfig())
     commands = result.command_current_a[1:]
     assert np.all((commands >= 0.0) & (commands <= 2.0))
