@@ -62,6 +62,8 @@ EVALUATED_CONTROLLERS: tuple[EvaluatedController, ...] = (
     EvaluatedController("psofnn", "psofnn", True),
     EvaluatedController("scheduled", "scheduled", True),
     EvaluatedController("stiffness-switching", "stiffness-switching", True),
+    EvaluatedController("clipped-optimal", "clipped-optimal", True),
+    EvaluatedController("predictive", "predictive", True),
     EvaluatedController("best-constant", "best-constant", False),
     EvaluatedController(BOUND, "bound", False, costly=True),
     EvaluatedController(LIMIT, LIMIT, False, costly=True),

@@ -1,0 +1,305 @@
+"""Clipped-optimal control of the variable-stiffness MRE isolator (Dyke et al. 1996, adapted).
+
+The law
+-------
+1. **An H2/LQ-optimal force** for the occupant's Wk-weighted head acceleration. The seat
+   plant at 0 A in floor-relative coordinates (:mod:`mreseat_control.causal_model`), with an
+   extra force ``u`` on the connector (the MRE force above its 0 A value), is augmented with
+   the discrete Wk filter (the one every aw is computed with) driven by the head
+   acceleration: ``X = [xi; w]``, ``X[k+1] = A X[k] + B u[k] + E a0``, ``y_w = C X``, and
+   with a floor model (:func:`floor_model`): the Table 5.1 harmonics as oscillators (states
+   from a running RLS estimate of their amplitudes and phases) plus a first-order
+   Gauss-Markov residual (corner 10 Hz), both measured, so the gain has a feedforward part
+   on the floor (the plain design takes the floor as white: no feedforward). The gain
+   minimises ``sum(y_w^2 + rho^2 u^2)``: ``u = -K X``, ``K = (R + B'PB)^-1 B'PA`` with ``P``
+   the stabilising solution of the discrete algebraic Riccati equation
+   (``scipy.linalg.solve_discrete_are``; a test checks it against the iterated Riccati
+   recursion, :func:`iterate_riccati`).
+2. **The state** is estimated causally by :class:`~mreseat_control.causal_model.SeatObserver`
+   (steady-state Kalman observer on the measured deflection, relative velocity, head and seat
+   accelerations, with the measured floor acceleration as known input); the Wk states are the
+   filter run on the measured head acceleration (exact).
+3. **The current whose MRE force comes closest** to the desired one. The device cannot apply
+   an arbitrary force: at a current ``I`` its force is Eq. 5-19,
+   ``F(I) = k(I) (x0 - xc) + c(I) (x0' - xc')``, so the reachable increments over 0 A are
+   ``dF(I) = -(k(I) - k(0)) q_c - (c(I) - c(0)) q_c'`` for ``I`` in ``[0, 2]`` A
+   (:func:`current_for_force`). Dyke's clipped-optimal rule (on-off voltage for a damper) is
+   replaced by the nearest reachable force on the grid, refined linearly between grid
+   levels; where the desired force is out of reach, the nearest end (0 A or 2 A).
+
+``force_weight`` is ``rho`` [m/s^2 per N]: a smaller value asks for larger forces.
+
+References
+----------
+.. [1] S. J. Dyke, B. F. Spencer Jr, M. K. Sain, J. D. Carlson, "Modeling and control of
+   magnetorheological dampers for seismic response reduction", Smart Mater. Struct. 5, 1996.
+.. [2] Y. Wang, thesis, Eq. 5-19 (the MRE force).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from mreseat_control.causal_model import RelativeSeatModel, SeatObserver, weighting_state_space
+from mreseat_control.harmonic_predictor import HarmonicPredictor
+from mreseat_core.errors import ParameterError, SimulationError
+from mreseat_core.interfaces import Measurement
+from mreseat_core.validation import require_positive
+from mreseat_plant.excitation.profiles import BELL412_FREQS_HZ
+from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
+from mreseat_plant.simulation.plant import DiscretePlant
+
+__all__ = ["AugmentedSeat", "ClippedOptimalController", "augmented_seat", "current_for_force",
+           "floor_model", "iterate_riccati", "lq_gain"]
+
+
+class AugmentedSeat:
+    """The discrete seat at one grid level with the Wk filter on the head acceleration.
+
+    ``X[k+1] = a X[k] + b u[k] + e0 a0[k] + e1 a0[k+1]`` and ``y_w[k] = c X[k]``
+    (``u``: connector force held over the step [N]; ``a0``: floor acceleration, first-order
+    hold).
+    """
+
+    def __init__(self, model: RelativeSeatModel, level: int) -> None:
+        wk = weighting_state_space("Wk", 1.0 / model.dt_s)
+        n, m = model.n_state, wk.n_state
+        self.n_plant = n
+        self.n_state = n + m
+        a = np.zeros((n + m, n + m))
+        a[:n, :n] = model.phi[level]
+        a[n:, :n] = np.outer(wk.b, model.head_row)
+        a[n:, n:] = wk.a
+        self.a = a
+        # Force held over the step (zero-order hold): int_0^h e^{A s} ds f.
+        block = np.zeros((n + 1, n + 1))
+        block[:n, :n] = model.a[level] * model.dt_s
+        block[:n, n] = model.force_column * model.dt_s
+        self.b = np.zeros(n + m)
+        self.b[:n] = scipy.linalg.expm(block)[:n, n]
+        self.e0 = np.zeros(n + m)
+        self.e1 = np.zeros(n + m)
+        self.e0[:n] = model.gamma0[level]
+        self.e1[:n] = model.gamma1[level]
+        self.c = np.concatenate([wk.d * model.head_row, wk.c])
+        self.weighting = wk
+
+
+def floor_model(seat: AugmentedSeat, corner_hz: float | None, harmonics_hz: tuple[float, ...],
+                dt_s: float, harmonic_decay_s: float = 10.0
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """``(A, B, C)`` of the seat with the floor acceleration's model appended to the state.
+
+    No corner and no harmonics: the seat alone (white floor acceleration). Otherwise the
+    state gains ``r`` (``r[k+1] = alpha r[k] + w``, ``alpha = exp(-2 pi f_c dt)``, 0 without a
+    corner) and per harmonic ``h = [Re, Im]`` of ``A exp(j w t)`` (``h[k+1] = rho R(w dt) h``,
+    ``rho = exp(-dt / harmonic_decay_s)``); ``a0 = r + sum Re h`` drives the seat through its
+    first-order hold (``e0 a0[k] + e1 a0[k+1]``).
+    """
+    if corner_hz is None and not harmonics_hz:
+        return seat.a, seat.b, seat.c
+    ns = seat.n_state
+    nh = len(harmonics_hz)
+    size = ns + 1 + 2 * nh
+    a = np.zeros((size, size))
+    a[:ns, :ns] = seat.a
+    alpha = 0.0 if corner_hz is None else float(np.exp(-2.0 * np.pi * corner_hz * dt_s))
+    a[:ns, ns] = seat.e0 + alpha * seat.e1
+    a[ns, ns] = alpha
+    rho = float(np.exp(-dt_s / harmonic_decay_s))
+    for i, f in enumerate(harmonics_hz):
+        th = 2.0 * np.pi * f * dt_s
+        rot = rho * np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+        j = ns + 1 + 2 * i
+        a[j:j + 2, j:j + 2] = rot
+        a[:ns, j] = seat.e0 + rot[0, 0] * seat.e1
+        a[:ns, j + 1] = rot[0, 1] * seat.e1
+    return a, np.r_[seat.b, np.zeros(size - ns)], np.r_[seat.c, np.zeros(size - ns)]
+
+
+def augmented_seat(model: RelativeSeatModel, level: int = 0) -> AugmentedSeat:
+    """:class:`AugmentedSeat` of ``model`` at grid ``level`` (default 0 A)."""
+    return AugmentedSeat(model, level)
+
+
+def lq_gain(a: NDArray[np.float64], b: NDArray[np.float64], q: NDArray[np.float64],
+            r: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(K, P)`` of ``min sum x'Qx + r u^2`` for ``x[k+1] = a x + b u`` (one input).
+
+    ``P`` from ``scipy.linalg.solve_discrete_are``; ``K = (r + b'Pb)^-1 b'Pa``, ``u = -K x``.
+    """
+    bm = b.reshape(-1, 1)
+    p = scipy.linalg.solve_discrete_are(a, bm, q, np.array([[r]]))
+    k = (bm.T @ p @ a) / (r + float((bm.T @ p @ bm)[0, 0]))
+    return k[0], p
+
+
+def iterate_riccati(a: NDArray[np.float64], b: NDArray[np.float64], q: NDArray[np.float64],
+                    r: float, *, tol: float = 1e-12, max_iter: int = 200_000
+                    ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
+    """The same ``(K, P)`` by iterating the Riccati difference equation from ``P = Q``.
+
+    A second method for :func:`lq_gain` (the finite-horizon recursion run backwards until
+    ``P`` stops changing, relative change below ``tol``); returns the iterations too.
+    """
+    p = q.copy()
+    for i in range(1, max_iter + 1):
+        pb = p @ b
+        pa = a.T @ p @ a
+        apb = a.T @ pb
+        new = pa - np.outer(apb, apb) / (r + float(b @ pb)) + q
+        new = 0.5 * (new + new.T)
+        if np.max(np.abs(new - p)) <= tol * np.max(np.abs(new)):
+            k = (b @ new @ a) / (r + float(b @ new @ b))
+            return k, new, i
+        p = new
+    msg = f"the Riccati recursion did not converge in max_iter={max_iter} iterations"
+    raise SimulationError(msg)
+
+
+def current_for_force(desired_n: float, deflection_m: float, deflection_rate_m_s: float,
+                      currents_a: NDArray[np.float64], delta_k_n_per_m: NDArray[np.float64],
+                      delta_c_n_s_per_m: NDArray[np.float64]) -> float:
+    """The current [A] whose MRE force increment over 0 A is nearest ``desired_n`` [N].
+
+    ``dF(I) = -dk(I) q_c - dc(I) q_c'`` on the grid ``currents_a`` (``dk``, ``dc``: stiffness
+    and damping above their 0 A values), minimised over the grid and refined on the two
+    segments beside the best grid point (linear interpolation of ``k``, ``c`` in ``I``).
+    An unreachable force gives the nearest end of the reachable range.
+    """
+    forces = -(delta_k_n_per_m * deflection_m + delta_c_n_s_per_m * deflection_rate_m_s)
+    err = np.abs(forces - desired_n)
+    i = int(np.argmin(err))
+    best_current = float(currents_a[i])
+    best_err = float(err[i])
+    for j in (i - 1, i + 1):
+        if 0 <= j < forces.size:
+            lo, hi = (j, i) if j < i else (i, j)
+            span = forces[hi] - forces[lo]
+            if span != 0.0:
+                s = min(max((desired_n - forces[lo]) / span, 0.0), 1.0)
+                e = abs(forces[lo] + s * span - desired_n)
+                if e < best_err:
+                    best_err = e
+                    best_current = float(currents_a[lo] + s * (currents_a[hi] - currents_a[lo]))
+    return best_current
+
+
+class ClippedOptimalController:
+    """Clipped-optimal (LQ force, nearest reachable MRE force) control (module docstring).
+
+    Parameters
+    ----------
+    force_weight
+        ``rho`` [m/s^2 per N] of the LQ cost ``y_w^2 + rho^2 u^2`` (default 0.01, the best
+        of 0.005 / 0.01 / 0.02 on the tuning seeds, docs/controllers.md).
+    floor_corner_hz
+        The floor acceleration (its part beyond the harmonics) is modelled as first-order
+        Gauss-Markov noise of this corner [Hz] (``r[k+1] = alpha r[k] + w``; default 10 Hz)
+        and enters the gain through its measured value. None with no harmonics: white floor
+        acceleration, no feedforward (the plain Dyke design).
+    harmonics_hz
+        Known floor harmonics [Hz] (default Table 5.1's) added to the floor model as lightly
+        damped oscillators (10 s decay), their states from the RLS estimate of
+        :class:`~mreseat_control.harmonic_predictor.HarmonicPredictor` (``memory_s``);
+        ``()`` for none. The defaults are the best of the variants measured on the tuning
+        seeds (docs/controllers.md, "Causal controllers near the limit").
+    config
+        The simulation's config (its MRE frequency is the model's); default the default.
+    plant
+        The model's plant (default: the thesis seat at ``dt_s``).
+    dt_s
+        Control step [s] (the model is rebuilt if ``step`` is called with another one).
+    """
+
+    name = "clipped-optimal"
+
+    def __init__(self, force_weight: float = 0.01, *, floor_corner_hz: float | None = 10.0,
+                 harmonics_hz: tuple[float, ...] = BELL412_FREQS_HZ, memory_s: float = 1.0,
+                 config: SimulationConfig | None = None,
+                 plant: DiscretePlant | None = None, dt_s: float = 1e-3) -> None:
+        self.force_weight = require_positive("force_weight", force_weight, "m/s^2 per N")
+        self.floor_corner_hz = (None if floor_corner_hz is None
+                                else require_positive("floor_corner_hz", floor_corner_hz, "Hz"))
+        self.harmonics_hz = tuple(float(f) for f in harmonics_hz)
+        self.memory_s = require_positive("memory_s", memory_s, "s")
+        self._config = config or SimulationConfig()
+        self._plant = plant
+        self._build(require_positive("dt_s", dt_s, "s"))
+
+    def prewarm(self, dt_s: float) -> None:
+        """Build the model for the node's step now (not in its first control step)."""
+        if abs(dt_s - self.dt_s) > 1e-12:
+            self._build(require_positive("dt_s", dt_s, "s"))
+
+    def _build(self, dt_s: float) -> None:
+        plant = self._plant if self._plant is not None and abs(self._plant.dt_s - dt_s) < 1e-12 \
+            else default_plant_for(self._config, dt_s)
+        self.dt_s = dt_s
+        self.model = RelativeSeatModel(plant, self._config.mre_freq_hz)
+        self.observer = SeatObserver(self.model)
+        seat = augmented_seat(self.model, 0)
+        self.seat = seat
+        a, b, c = floor_model(seat, self.floor_corner_hz, self.harmonics_hz, dt_s)
+        self._floor_states = a.shape[0] > seat.n_state
+        self.predictor = (HarmonicPredictor(self.harmonics_hz, dt_s, 1, memory_s=self.memory_s)
+                          if self.harmonics_hz else None)
+        q = np.outer(c, c)
+        self.gain, self.riccati = lq_gain(a, b, q, self.force_weight**2)
+        closed = a - np.outer(b, self.gain)
+        radius = float(np.max(np.abs(np.linalg.eigvals(closed))))
+        if radius >= 1.0:
+            msg = f"the LQ closed loop is unstable (spectral radius {radius}); expected < 1"
+            raise ParameterError(msg)
+        self._wk = seat.weighting
+        m = self.model
+        self._delta_k = m.stiffness_n_per_m - m.stiffness_n_per_m[0]
+        self._delta_c = m.damping_n_s_per_m - m.damping_n_s_per_m[0]
+        self._rate_index = m.n_dof + m.connector_index
+        self._n = m.n_state
+        self._x = np.zeros(a.shape[0])
+        self._n_aug = seat.n_state
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the observer's and the Wk filter's states."""
+        self.observer.reset()
+        if self.predictor is not None:
+            self.predictor.reset()
+        self._x[:] = 0.0
+        self.last_desired_force_n = 0.0
+        """The LQ force ``-K X`` [N] of the last step."""
+
+    def step(self, measurement: Measurement, dt_s: float) -> float:
+        """Estimate the state, compute the LQ force, return the nearest-force current [A]."""
+        if abs(dt_s - self.dt_s) > 1e-12:
+            self._build(require_positive("dt_s", dt_s, "s"))
+        m = self.model
+        head = measurement.head_accel_m_per_s2
+        xi = self.observer.update(m.level_index(measurement.coil_current_a),
+                                  measurement.floor_accel_m_per_s2, measurement.mre_deflection_m,
+                                  measurement.relative_velocity_m_per_s, head,
+                                  measurement.seat_accel_m_per_s2)
+        x = self._x
+        n = self._n
+        x[:n] = xi
+        if self._floor_states:
+            floor = measurement.floor_accel_m_per_s2
+            na = self._n_aug
+            if self.predictor is not None:
+                self.predictor.update(measurement.time_s, floor)
+                harmonic = self.predictor.harmonic_phasors()
+                x[na + 1::2] = harmonic.real
+                x[na + 2::2] = harmonic.imag
+                floor -= float(harmonic.real.sum())
+            x[na] = floor
+        desired = float(-self.gain @ x)
+        self.last_desired_force_n = desired
+        current = current_for_force(desired, measurement.mre_deflection_m,
+                                    float(xi[self._rate_index]), m.currents_a,
+                                    self._delta_k, self._delta_c)
+        wk = self._wk
+        x[n:self._n_aug] = wk.a @ x[n:self._n_aug] + wk.b * head
+        return current
