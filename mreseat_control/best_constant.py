@@ -24,6 +24,7 @@ from mreseat_core.errors import ParameterError
 if TYPE_CHECKING:
     from mreseat_plant.excitation.profiles import FloorExcitation
     from mreseat_plant.simulation.config import SimulationConfig
+    from mreseat_plant.simulation.plant import DiscretePlant
 
 __all__ = ["BestConstantController", "BestConstantResult", "find_best_constant_current"]
 
@@ -46,8 +47,8 @@ class BestConstantResult:
 def find_best_constant_current(excitation: FloorExcitation,
                                config: SimulationConfig | None = None, *,
                                metric: str = "head_aw_m_s2", n_grid: int = 21,
-                               max_current_a: float = COIL_MAX_CURRENT_A, refine: bool = True
-                               ) -> BestConstantResult:
+                               max_current_a: float = COIL_MAX_CURRENT_A, refine: bool = True,
+                               plant: DiscretePlant | None = None) -> BestConstantResult:
     """Sweep constant currents on ``excitation`` and return the best one.
 
     Parameters
@@ -62,6 +63,8 @@ def find_best_constant_current(excitation: FloorExcitation,
         Grid points over ``[0, max_current_a]`` (default 21, 0.1 A apart).
     refine : bool
         Refine between the best grid point's neighbours with ``minimize_scalar``.
+    plant : DiscretePlant, optional
+        The seat to tune (default: the thesis seat); a study tunes each case on its own.
     """
     from mreseat_plant.simulation.metrics import compute_metrics
     from mreseat_plant.simulation.run import simulate
@@ -75,7 +78,8 @@ def find_best_constant_current(excitation: FloorExcitation,
 
     def value(current: float) -> float:
         run = simulate(excitation, PassiveController(float(current),
-                                                     max_current_a=max_current_a), config)
+                                                     max_current_a=max_current_a), config,
+                       plant=plant)
         return float(getattr(compute_metrics(run), metric))
 
     grid = np.linspace(0.0, max_current_a, int(n_grid))
@@ -103,20 +107,23 @@ class BestConstantController(PassiveController):
         Used when ``excitation`` is a name.
     current_a : float, optional
         Skip the sweep and use this current [A] (e.g. one found before).
+    plant : DiscretePlant, optional
+        The seat to tune on (default: the thesis seat).
     """
 
     def __init__(self, excitation: FloorExcitation | str = "bell412-noise", *,
                  duration_s: float = 10.0, seed: int = 0,
                  config: SimulationConfig | None = None, metric: str = "head_aw_m_s2",
                  current_a: float | None = None,
-                 max_current_a: float = COIL_MAX_CURRENT_A) -> None:
+                 max_current_a: float = COIL_MAX_CURRENT_A,
+                 plant: DiscretePlant | None = None) -> None:
         if current_a is None:
             if isinstance(excitation, str):
                 from mreseat_plant.excitation.profiles import make_excitation
 
                 excitation = make_excitation(excitation, duration_s, 1000.0, seed)
             self.result: BestConstantResult | None = find_best_constant_current(
-                excitation, config, metric=metric, max_current_a=max_current_a)
+                excitation, config, metric=metric, max_current_a=max_current_a, plant=plant)
             current_a = self.result.current_a
         else:
             self.result = None

@@ -35,6 +35,7 @@ from mreseat_core.interfaces import Measurement
 if TYPE_CHECKING:
     from mreseat_plant.excitation.profiles import FloorExcitation
     from mreseat_plant.simulation.config import SimulationConfig
+    from mreseat_plant.simulation.plant import DiscretePlant
 
 __all__ = ["OfflineBound", "OfflineBoundController", "TrajectoryController",
            "offline_bound", "segment_controls"]
@@ -105,7 +106,8 @@ def _aw_batch(head: NDArray[np.float64], fs_hz: float) -> NDArray[np.float64]:
 def offline_bound(excitation: FloorExcitation, config: SimulationConfig | None = None, *,
                   n_segments: int = 50, max_current_a: float = COIL_MAX_CURRENT_A,
                   fd_step_a: float = 0.02, max_iter: int = 30,
-                  start_current_a: float | None = None) -> OfflineBound:
+                  start_current_a: float | None = None,
+                  plant: DiscretePlant | None = None) -> OfflineBound:
     """Optimise a piecewise-constant current trajectory for ``excitation`` (see module doc).
 
     Parameters
@@ -122,6 +124,8 @@ def offline_bound(excitation: FloorExcitation, config: SimulationConfig | None =
         L-BFGS-B iteration limit.
     start_current_a : float, optional
         Uniform start (default: the best constant current by sweep).
+    plant : DiscretePlant, optional
+        The seat to optimise for (default: the thesis seat).
     """
     from mreseat_control.best_constant import find_best_constant_current
     from mreseat_plant.simulation.batch import simulate_batch
@@ -137,7 +141,8 @@ def offline_bound(excitation: FloorExcitation, config: SimulationConfig | None =
     fs = 1.0 / excitation.dt_s
     if start_current_a is None:
         start_current_a = find_best_constant_current(excitation, config, n_grid=11,
-                                                     max_current_a=max_current_a).current_a
+                                                     max_current_a=max_current_a,
+                                                     plant=plant).current_a
     count = [0]
     cache: dict[bytes, tuple[float, NDArray[np.float64]]] = {}
 
@@ -149,7 +154,7 @@ def offline_bound(excitation: FloorExcitation, config: SimulationConfig | None =
         # One-sided steps that stay inside [0, max]: backward at the upper bound.
         h = np.where(x + fd_step_a <= max_current_a, fd_step_a, -fd_step_a)
         cand = np.vstack([x, x + np.diag(h)])
-        result = simulate_batch(excitation, segment_controls(cand, n), config)
+        result = simulate_batch(excitation, segment_controls(cand, n), config, plant=plant)
         count[0] += cand.shape[0]
         aw = _aw_batch(result.head_accel_m_per_s2, fs)
         out = (float(aw[0]), (aw[1:] - aw[0]) / h)
@@ -178,10 +183,11 @@ class OfflineBoundController(TrajectoryController):
     def __init__(self, excitation: FloorExcitation | str = "bell412-noise", *,
                  duration_s: float = 10.0, seed: int = 0,
                  config: SimulationConfig | None = None, n_segments: int = 50,
-                 max_iter: int = 30) -> None:
+                 max_iter: int = 30, plant: DiscretePlant | None = None) -> None:
         if isinstance(excitation, str):
             from mreseat_plant.excitation.profiles import make_excitation
 
             excitation = make_excitation(excitation, duration_s, 1000.0, seed)
-        self.bound = offline_bound(excitation, config, n_segments=n_segments, max_iter=max_iter)
+        self.bound = offline_bound(excitation, config, n_segments=n_segments, max_iter=max_iter,
+                                   plant=plant)
         super().__init__(self.bound.currents_a, name="bound")

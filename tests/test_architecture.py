@@ -26,7 +26,8 @@ LAYERS: dict[str, int] = {
     "mreseat_plant": 2,
     "mreseat_control": 3,
     "mreseat_design": 3,
-    "mreseat": 4,
+    "mreseat_study": 4,
+    "mreseat": 5,
 }
 """Layer of each package (docs/architecture.md, "The import rule")."""
 
@@ -34,7 +35,7 @@ ROS_MODULES = ("rclpy", "rosidl_runtime_py", "builtin_interfaces", "std_msgs", "
                "sensor_msgs", "trajectory_msgs", "diagnostic_msgs", "lifecycle_msgs",
                "rcl_interfaces", "rosgraph_msgs", "std_srvs")
 ROS_FREE_PACKAGES = ("mreseat_core", "mreseat_iso2631", "mreseat_plant", "mreseat_design",
-                     "mreseat_control")
+                     "mreseat_control", "mreseat_study")
 """The libraries: never rclpy or a message package. ``mreseat_msgs_py`` is the ROS boundary's
 contract (it converts to and from the standard message types), so only its topic table is
 required to be ROS-free; ``mreseat`` is the ROS application, except for the plant node's

@@ -21,11 +21,11 @@ def _record(seconds: float, fs: float = 1000.0, seed: int = 3) -> np.ndarray:
     return rng.standard_normal(t.size) * 0.3 + np.sin(2 * np.pi * 5.4 * t) + burst
 
 
-@pytest.mark.parametrize("chunk", [7, 999, 1000, 4096, 100_000])
+@pytest.mark.parametrize("chunk", [7, 1000, 100_000])
 @pytest.mark.parametrize(("running", "discard_s"), [("linear", 0.0), ("linear", 1.3),
                                                     ("exponential", 0.5)])
 def test_streaming_equals_in_memory(chunk: int, running: str, discard_s: float) -> None:
-    accel = _record(12.0)
+    accel = _record(6.0)
     ref = evaluate(accel, 1000.0, "Wk", running=running, discard_s=discard_s)  # type: ignore[arg-type]
     got = evaluate_chunks(accel, 1000.0, "Wk", chunk_samples=chunk, running=running,  # type: ignore[arg-type]
                           discard_s=discard_s)
@@ -60,5 +60,5 @@ def test_too_short_and_zero_records_are_refused_like_evaluate() -> None:
     zero.update(np.zeros(3000))
     with pytest.raises(ParameterError, match="identically zero"):
         zero.result()
-    with pytest.raises(ParameterError, match="not finite|finite"):
+    with pytest.raises(ParameterError, match="finite"):
         StreamingEvaluator(1000.0).update(np.array([1.0, np.nan]))

@@ -29,6 +29,7 @@ SUBCOMMAND_MODULES: tuple[str, ...] = (
     "mreseat.cli.simulate",  # ch. 5
     "mreseat.cli.train",
     "mreseat.cli.compare",
+    "mreseat.cli.sweep",  # studies over occupants, flights and designs
     "mreseat.cli.launch",  # the node graph
     "mreseat.cli.bag",
 )

@@ -1,0 +1,156 @@
+"""Run a study's cases: in this process, on a local process pool, or on a Dask cluster.
+
+Cases go out in batches (``batch_size`` cases per task, :func:`run_batch`); each finished
+batch is written at once as a part file (:mod:`mreseat_study.table`). The executors:
+
+``serial``
+    one process, this one (``workers=1``);
+``pool``
+    ``concurrent.futures.ProcessPoolExecutor`` with ``workers`` processes (default: every
+    core), the embedded default;
+``dask``
+    ``dask.distributed``: a ``LocalCluster`` of ``workers`` single-threaded worker processes
+    (``mreseat sweep --workers N``), or an existing cluster's scheduler
+    (``--scheduler tcp://HOST:8786``); the workers need this package installed and the
+    study's input files at the same paths.
+
+A task whose worker dies is retried once (Dask: ``retries=1``; the pool: resubmitted to a new
+pool), then its cases become failed rows. Every row depends only on its case, so the table
+is the same, bit for bit outside :data:`~mreseat_study.table.TIMING_COLUMNS`, whatever ran it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+
+from mreseat_core.errors import ParameterError
+from mreseat_study.cases import Case
+from mreseat_study.run_case import failed_rows, run_batch
+
+__all__ = ["EXECUTORS", "Batch", "default_batch_size", "make_batches", "run_batches"]
+
+EXECUTORS = ("serial", "pool", "dask")
+
+Rows = list[dict[str, object]]
+
+
+@dataclass(frozen=True)
+class Batch:
+    """A task: a few cases run one after the other by one worker."""
+
+    cases: tuple[Case, ...]
+
+
+def default_batch_size(n_cases: int, workers: int) -> int:
+    """About four tasks per worker, 1 to 16 cases each (Dask's task overhead amortised)."""
+    return max(1, min(16, math.ceil(n_cases / max(1, 4 * workers))))
+
+
+def make_batches(cases: Sequence[Case], batch_size: int) -> list[Batch]:
+    """``cases`` cut into batches of ``batch_size`` (in study order)."""
+    if batch_size < 1:
+        msg = f"batch_size={batch_size!r} is out of range; expected an integer >= 1"
+        raise ParameterError(msg)
+    return [Batch(tuple(cases[i:i + batch_size])) for i in range(0, len(cases), batch_size)]
+
+
+def _serial(batches: Sequence[Batch], version: str, study: str) -> Iterator[Rows]:
+    for batch in batches:
+        yield run_batch(batch.cases, version, study)
+
+
+def _pool(batches: Sequence[Batch], version: str, study: str, workers: int) -> Iterator[Rows]:
+    pending = list(batches)
+    tries: dict[int, int] = {}
+    while pending:
+        broken: list[Batch] = []
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures: dict[Future[Rows], Batch] = {
+                pool.submit(run_batch, b.cases, version, study): b for b in pending}
+            for future in as_completed(futures):
+                batch = futures[future]
+                try:
+                    yield future.result()
+                except (BrokenProcessPool, OSError, RuntimeError) as err:
+                    key = batch.cases[0].index
+                    tries[key] = tries.get(key, 0) + 1
+                    if tries[key] >= 2:
+                        yield failed_rows(batch.cases, version, study,
+                                          f"worker failed twice: {type(err).__name__}: {err}")
+                    else:
+                        broken.append(batch)
+        pending = broken
+
+
+def _dask(batches: Sequence[Batch], version: str, study: str, workers: int,
+          scheduler: str | None) -> Iterator[Rows]:
+    from distributed import Client, LocalCluster
+    from distributed import as_completed as dask_completed
+
+    cluster = None
+    if scheduler is None:
+        # distributed ships no type hints for these (untyped calls)
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1,  # type: ignore[no-untyped-call]
+                               processes=True, dashboard_address=None, silence_logs=40)
+        client = Client(cluster)  # type: ignore[no-untyped-call]
+    else:
+        client = Client(scheduler, timeout="10s")  # type: ignore[no-untyped-call]
+    try:
+        futures = {client.submit(run_batch, b.cases, version, study, retries=1, pure=False): b
+                   for b in batches}
+        for future in dask_completed(futures):  # type: ignore[no-untyped-call]
+            batch = futures[future]
+            try:
+                yield future.result()
+            except Exception as err:  # the task failed twice (a dead worker): failed rows
+                yield failed_rows(batch.cases, version, study,
+                                  f"task failed twice: {type(err).__name__}: {err}")
+    finally:
+        client.close()  # type: ignore[no-untyped-call]
+        if cluster is not None:
+            cluster.close()
+
+
+def run_batches(batches: Sequence[Batch], *, executor: str, workers: int, version: str,
+                study_sha256: str, scheduler: str | None = None,
+                on_rows: Callable[[Rows], None]) -> None:
+    """Run every batch; ``on_rows`` gets each finished batch's rows as soon as it is done."""
+    if executor not in EXECUTORS:
+        msg = f"executor={executor!r} is unknown; expected one of {EXECUTORS}"
+        raise ParameterError(msg)
+    if executor == "serial":
+        stream = _serial(batches, version, study_sha256)
+    elif executor == "pool":
+        stream = _pool(batches, version, study_sha256, workers)
+    else:
+        stream = _dask(batches, version, study_sha256, workers, scheduler)
+    for rows in stream:
+        on_rows(rows)
+
+
+def local_cores() -> int:
+    """Cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def eta_text(done: int, total: int, started: float) -> str:
+    """Expected end time ``HH:MM:SS`` from the rate so far (or ``?``)."""
+    if done == 0:
+        return "?"
+    remaining = (time.monotonic() - started) / done * (total - done)
+    return time.strftime("%H:%M:%S", time.localtime(time.time() + remaining))
+
+
+def progress_enabled(quiet: bool) -> bool:
+    """tqdm on stderr only for a terminal and without ``--json``."""
+    return not quiet and sys.stderr.isatty()
