@@ -247,7 +247,8 @@ def _check_files(values: dict[str, object], path: Path | None, key: str) -> None
             try:
                 loader(file)
             except MreseatError as err:
-                raise _fail(path, f"{key}.{name}", str(err)) from err
+                where = key if key.endswith("]") else f"{key}.{name}"
+                raise _fail(path, where, str(err)) from err
 
 
 def parse_study(data: object, path: Path | None = None, source: bytes = b"") -> Study:

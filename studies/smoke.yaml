@@ -1,9 +1,9 @@
-# The smoke study: what the tests and a newcomer run first (24 runs of 2 s, well under a minute).
+# The smoke study: what the tests and a newcomer run first (18 runs of 2 s, a few seconds).
 #   mreseat sweep studies/smoke.yaml --out out/smoke --report
 schema: mreseat-study
 schema_version: 1
 name: smoke
-description: three occupants x two rotor speeds x passive, skyhook, stiffness switching, best constant
+description: three occupant masses x two rotor speeds x passive 0 A, on-off skyhook, stiffness switching
 sampling: grid
 fixed:
   excitation: bell412-noise
@@ -12,6 +12,6 @@ fixed:
 axes:
   occupant_mass_kg: [50.0, 75.0, 100.0]
   rotor_speed_scale: [0.95, 1.05]
-  controller: [passive, skyhook, stiffness-switching, best-constant]
+  controller: [passive, skyhook, stiffness-switching]
 report:
   heatmap: [occupant_mass_kg, rotor_speed_scale]

@@ -4,21 +4,27 @@
 
     mreseat simulate --excitation bell412-noise --controller skyhook --json
     mreseat simulate --excitation bump --controller passive --current 2 --csv out/run.csv
+    mreseat simulate --excitation bell412 --rotor-speed-scale 1.05 --occupant-mass 90 --json
+
+The occupant, isolator and excitation options are those of a study case (``mreseat sweep``,
+docs/studies.md): a worst case of a study report is reproduced by one such command.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
-from mreseat_control.registry import controller_names, controller_options, make_controller
+from mreseat_control.registry import controller_names
 from mreseat_core.errors import ParameterError
 from mreseat_core.strict_json import strict_json
-from mreseat_plant.excitation.profiles import EXCITATION_NAMES, make_excitation
 from mreseat_plant.simulation.coil import CoilDriverParameters
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.metrics import compute_metrics
 from mreseat_plant.simulation.run import simulate
+from mreseat_study.build import build_controller, build_excitation, build_plant
+from mreseat_study.schema import EXCITATIONS, PARAMETERS, check_value
 
 __all__ = ["command", "register"]
 
@@ -32,7 +38,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
             "Simulate the 6-DOF human/seat/MRE plant under a floor excitation with one "
             "controller and print ISO 2631-1 head metrics, MRE strain and coil effort."),
     )
-    parser.add_argument("--excitation", default="bell412-noise", choices=EXCITATION_NAMES,
+    parser.add_argument("--excitation", default="bell412-noise", choices=EXCITATIONS,
                         help="floor excitation (default: %(default)s)")
     parser.add_argument("--controller", default="skyhook", choices=controller_names(),
                         help="controller (default: %(default)s)")
@@ -56,14 +62,52 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help="how f of G'(B,f), G''(B,f) is chosen (default: %(default)s)")
     parser.add_argument("--mre-freq", type=float, default=10.0, metavar="HZ",
                         help="fixed MRE evaluation frequency [Hz] (default: %(default)s)")
+    case = parser.add_argument_group("study case (mreseat sweep, docs/studies.md)")
+    for option, name, metavar in _CASE_OPTIONS:
+        case.add_argument(option, dest=name, default=None, metavar=metavar,
+                          type=str if PARAMETERS[name].kind == "file" else float,
+                          help=PARAMETERS[name].help)
+    case.add_argument("--controller-option", action="append", default=[], metavar="KEY=JSON",
+                      help="a controller option (repeatable), e.g. high_current_a=0.8")
+    parser.add_argument("--discard", type=float, default=0.0, metavar="S",
+                        help="start of the record left out of every metric [s] (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON document")
     parser.add_argument("--csv", metavar="OUT", help="write the time histories as CSV")
     parser.set_defaults(func=command)
 
 
+_CASE_OPTIONS = (
+    ("--rotor-speed-scale", "rotor_speed_scale", "X"),
+    ("--amplitude-scale", "amplitude_scale", "X"),
+    ("--noise-rms", "noise_rms_m_s2", "M_S2"),
+    ("--floor-csv", "floor_csv", "FILE"),
+    ("--occupant", "occupant_file", "FILE"),
+    ("--occupant-mass", "occupant_mass_kg", "KG"),
+    ("--isolator", "isolator_file", "FILE"),
+    ("--parallel-stiffness", "parallel_stiffness_n_per_m", "N_PER_M"),
+    ("--series-stiffness", "series_stiffness_n_per_m", "N_PER_M"),
+    ("--seat-mass", "seat_mass_kg", "KG"),
+)
+"""``mreseat simulate`` options of the study parameters (mreseat_study.schema.PARAMETERS)."""
+
+
+def _controller_options(items: list[str]) -> dict[str, object]:
+    options: dict[str, object] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            msg = f"--controller-option {item!r} is malformed; expected KEY=JSON (e.g. mode=1)"
+            raise ParameterError(msg)
+        try:
+            options[key] = json.loads(text)
+        except ValueError:
+            options[key] = text  # a bare string (a file path, a mode name)
+    return options
+
+
 def command(args: argparse.Namespace) -> int:
     """Run one simulation and print its metrics."""
-    options: dict[str, object] = {}
+    options = _controller_options(args.controller_option)
     if args.current is not None:
         if args.controller != "passive":
             msg = f"--current={args.current!r} applies to --controller passive only"
@@ -75,16 +119,18 @@ def command(args: argparse.Namespace) -> int:
     config = SimulationConfig(discretisation=args.discretisation,
                               control_delay_steps=args.delay, coil=coil,
                               mre_frequency=args.mre_frequency, mre_freq_hz=args.mre_freq)
-    excitation = make_excitation(args.excitation, args.duration, args.fs, args.seed)
+    values: dict[str, object] = {"excitation": args.excitation, "duration_s": args.duration,
+                                 "fs_hz": args.fs, "seed": args.seed}
+    for option, name, _ in _CASE_OPTIONS:
+        value = getattr(args, name)
+        if value is not None:
+            values[name] = check_value(name, value, None, option)
+    excitation = build_excitation(values)
+    plant = build_plant(values, config)
     # Controllers that tune themselves on the run (best constant, offline bound) get it.
-    accepted = controller_options(args.controller)
-    if "excitation" in accepted:
-        options["excitation"] = excitation
-    if "config" in accepted:
-        options["config"] = config
-    controller = make_controller(args.controller, **options)
-    result = simulate(excitation, controller, config, progress=not args.json)
-    metrics = compute_metrics(result)
+    controller = build_controller(args.controller, options, excitation, config, plant)
+    result = simulate(excitation, controller, config, plant=plant, progress=not args.json)
+    metrics = compute_metrics(result, discard_s=args.discard)
     if args.csv:
         path = result.to_csv(args.csv)
         print(f"wrote {path}", file=sys.stderr)

@@ -1,0 +1,18 @@
+# The population study of issue 15: occupants 50-100 kg x Bell-412 at rotor speed +-5 % x 3 noise
+# seeds x every registered controller (378 runs of 10 s at 1 kHz; the offline bound dominates).
+#   mreseat sweep studies/population.yaml --out out/population --report
+schema: mreseat-study
+schema_version: 1
+name: population
+description: occupant mass (Table 2.1 scaled) x rotor speed x noise seed x all controllers
+sampling: grid
+fixed:
+  excitation: bell412-noise
+  duration_s: 10.0
+axes:
+  occupant_mass_kg: [50.0, 60.0, 70.0, 80.0, 90.0, 100.0]
+  rotor_speed_scale: [0.95, 1.0, 1.05]
+  seed: [0, 1, 2]
+  controller: all
+report:
+  heatmap: [occupant_mass_kg, rotor_speed_scale]
