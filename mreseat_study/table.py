@@ -62,14 +62,20 @@ def _table(rows: Sequence[dict[str, object]]) -> pa.Table:
     return pa.table(columns, schema=sch)
 
 
+def _cell(value: object) -> object:
+    """A CSV cell: empty for None and NaN, ``repr`` of a float (it reads back exactly)."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    return repr(value) if isinstance(value, float) else value
+
+
 def _write_csv(rows: Sequence[dict[str, object]], path: Path) -> None:
     names = schema().names
     with path.open("w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
         writer.writerow(names)
         for row in rows:
-            writer.writerow(["" if row.get(n) is None else (repr(row[n]) if isinstance(
-                row.get(n), float) else row.get(n)) for n in names])
+            writer.writerow([_cell(row.get(n)) for n in names])
 
 
 def _read_csv(path: Path) -> list[dict[str, object]]:
