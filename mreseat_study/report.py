@@ -66,6 +66,17 @@ def _mean_by(rows: Sequence[dict[str, object]], keys: Sequence[str]) -> dict[tup
     return {k: float(np.mean(v)) for k, v in groups.items()}
 
 
+def _order(value: object) -> tuple[int, float, str]:
+    """Numbers in numeric order, then anything else by its text."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return (0, float(value), "")
+    return (1, 0.0, repr(value))
+
+
+def _tick(value: object) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
 def write_report(study: Study, out_dir: Path, results: Path) -> Path:
     """Write the figures and ``report.md`` into ``out_dir``; returns the report's path."""
     import matplotlib
@@ -99,15 +110,15 @@ def write_report(study: Study, out_dir: Path, results: Path) -> Path:
     if isinstance(pair, list) and len(pair) == 2:
         mine = [r for r in rows if r["controller"] == target]
         means = _mean_by(mine, [str(pair[0]), str(pair[1])])
-        xs = sorted({k[0] for k in means}, key=repr)
-        ys = sorted({k[1] for k in means}, key=repr)
-        grid = np.full((len(ys), len(xs)), np.nan)
+        cols = sorted({k[0] for k in means}, key=_order)
+        lines_y = sorted({k[1] for k in means}, key=_order)
+        grid = np.full((len(lines_y), len(cols)), np.nan)
         for (a, b), v in means.items():
-            grid[ys.index(b), xs.index(a)] = v
+            grid[lines_y.index(b), cols.index(a)] = v
         fig, ax = plt.subplots(figsize=(6, 4))
         image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
-        ax.set_xticks(range(len(xs)), [f"{x:g}" if isinstance(x, float) else str(x) for x in xs])
-        ax.set_yticks(range(len(ys)), [f"{y:g}" if isinstance(y, float) else str(y) for y in ys])
+        ax.set_xticks(range(len(cols)), [_tick(x) for x in cols])
+        ax.set_yticks(range(len(lines_y)), [_tick(y) for y in lines_y])
         ax.set_xlabel(str(pair[0]))
         ax.set_ylabel(str(pair[1]))
         fig.colorbar(image, label="head aw [m/s²]")

@@ -55,10 +55,10 @@ def test_invalid_studies_name_the_key_and_the_allowed_values(
 
 def test_an_invalid_occupant_file_fails_at_load_time_not_in_a_run(tmp_path: Path) -> None:
     (tmp_path / "heavy.yaml").write_text("human:\n  m1_kg: heavy\n")
-    with pytest.raises(ConfigError, match=r"axes.occupant_file\[0\]: .*m1_kg='heavy' is not a"):
+    with pytest.raises(ConfigError, match=r"axes\.occupant_file\[0\]: .*m1_kg='heavy' is not a"):
         _parse({"axes": {"occupant_file": ["heavy.yaml"]}}, tmp_path)
     (tmp_path / "bad.json").write_text("{")
-    with pytest.raises(ConfigError, match="controller_options.psofnn"):
+    with pytest.raises(ConfigError, match=r"controller_options\.psofnn"):
         _parse({"axes": {"controller": ["psofnn"]},
                 "controller_options": {"psofnn": {"parameters_path": "bad.json"}}}, tmp_path)
 

@@ -24,6 +24,7 @@ from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.metrics import compute_metrics
 from mreseat_plant.simulation.run import simulate
 from mreseat_study.build import build_controller, build_excitation, build_plant
+from mreseat_study.long_run import STREAM_SAMPLES, run_streamed
 from mreseat_study.schema import EXCITATIONS, PARAMETERS, check_value
 
 __all__ = ["command", "register"]
@@ -71,6 +72,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                       help="a controller option (repeatable), e.g. high_current_a=0.8")
     parser.add_argument("--discard", type=float, default=0.0, metavar="S",
                         help="start of the record left out of every metric [s] (default 0)")
+    parser.add_argument("--stream", action="store_true",
+                        help="run in chunks at flat memory (automatic from 30 min at 1 kHz "
+                        "without --csv)")
     parser.add_argument("--json", action="store_true", help="print one JSON document")
     parser.add_argument("--csv", metavar="OUT", help="write the time histories as CSV")
     parser.set_defaults(func=command)
@@ -125,6 +129,11 @@ def command(args: argparse.Namespace) -> int:
         value = getattr(args, name)
         if value is not None:
             values[name] = check_value(name, value, None, option)
+    if args.stream or (not args.csv and args.duration * args.fs >= STREAM_SAMPLES):
+        if args.csv:
+            msg = "--stream keeps no time history; it cannot be combined with --csv"
+            raise ParameterError(msg)
+        return _streamed(args, values, options, config)
     excitation = build_excitation(values)
     plant = build_plant(values, config)
     # Controllers that tune themselves on the run (best constant, offline bound) get it.
@@ -152,4 +161,22 @@ def command(args: argparse.Namespace) -> int:
              "mean_current_a": "A", "current_sq_mean_a2": "A^2"}
     for key, value in metrics.as_dict().items():
         out.write(f"  {key:<20} {value:12.5g} {units[key]}\n")
+    return 0
+
+
+def _streamed(args: argparse.Namespace, values: dict[str, object], options: dict[str, object],
+              config: SimulationConfig) -> int:
+    run = run_streamed(values, args.controller, options, config, discard_s=args.discard,
+                       progress=not args.json)
+    doc = {"excitation": args.excitation, "controller": args.controller,
+           "duration_s": run.n_samples / args.fs, "engine": "step-chunked",
+           "floor": run.floor, "metrics": run.metrics.as_dict()}
+    if args.json:
+        print(strict_json(doc, indent=2))
+        return 0
+    sys.stdout.write(f"excitation {args.excitation}, controller {run.controller_name}, "
+                     f"{doc['duration_s']:g} s at {args.fs:g} Hz (step engine in chunks, floor "
+                     f"{run.floor})\n")
+    for key, value in run.metrics.as_dict().items():
+        sys.stdout.write(f"  {key:<20} {value:12.5g}\n")
     return 0
