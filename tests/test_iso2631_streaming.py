@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+from mreseat.cli import main
 from mreseat_core.errors import ParameterError
 from mreseat_iso2631 import evaluate
 from mreseat_iso2631.streaming import StreamingEvaluator, evaluate_chunks
@@ -62,3 +66,35 @@ def test_too_short_and_zero_records_are_refused_like_evaluate() -> None:
         zero.result()
     with pytest.raises(ParameterError, match="finite"):
         StreamingEvaluator(1000.0).update(np.array([1.0, np.nan]))
+
+
+def test_cli_stream_of_a_bag_and_a_csv_equals_the_in_memory_evaluation(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from rosbags.rosbag2 import StoragePlugin
+
+    from tests.test_iso2631_bag_source import _write_bag
+
+    values = _record(4.0, seed=5)
+    bag = _write_bag(tmp_path / "run", StoragePlugin.MCAP, "geometry_msgs/msg/AccelStamped",
+                     values)
+    csv = tmp_path / "run.csv"
+    np.savetxt(csv, np.column_stack([np.arange(values.size) / 1000.0, values]), delimiter=",",
+               header="time_s,accel_m_per_s2", comments="", fmt="%.17g")
+    docs = []
+    for source in ([str(bag), "--topic", "head/accel"], [str(csv)]):
+        for stream in ([], ["--stream"]):
+            assert main(["iso2631", "evaluate", *source, "--discard", "0.5", *stream,
+                         "--json"]) == 0
+            docs.append(json.loads(capsys.readouterr().out))
+    for doc in docs[1:]:
+        assert doc["comfort"] == docs[0]["comfort"]
+        for key in ("aw_m_s2", "mtvv_m_s2", "vdv_m_s175", "crest_factor"):
+            assert doc[key] == pytest.approx(docs[0][key], rel=1e-12, abs=0.0), key
+    # uneven stamps cannot stream: a clear refusal, exit 2
+    uneven = tmp_path / "uneven.csv"
+    t = np.arange(3000) / 1000.0
+    t[1500:] += 0.0005
+    np.savetxt(uneven, np.column_stack([t, values[:3000]]), delimiter=",",
+               header="time_s,accel_m_per_s2", comments="", fmt="%.17g")
+    assert main(["iso2631", "evaluate", str(uneven), "--stream", "--json"]) == 2
+    assert "not uniformly sampled" in capsys.readouterr().err

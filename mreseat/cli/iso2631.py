@@ -17,16 +17,20 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from mreseat.bags import is_bag_path, read_bag_signal
+from mreseat.bags.accel_stream import BagStream, open_bag_stream
 from mreseat_core.comparison import ComparisonRow, write_rows
 from mreseat_core.errors import ParameterError
 from mreseat_core.strict_json import strict_json
+from mreseat_iso2631.csv_stream import CsvStream, open_csv_stream
 from mreseat_iso2631.digital import digital_error, minimum_sample_rate_hz
-from mreseat_iso2631.evaluation import evaluate
+from mreseat_iso2631.evaluation import Iso2631Result, evaluate
 from mreseat_iso2631.sources import SampledSignal, read_csv_signal
+from mreseat_iso2631.streaming import StreamingEvaluator
 from mreseat_iso2631.weighting import WEIGHTINGS, weighting_magnitude
 
 __all__ = ["load_signal", "register", "table_3_2_rows"]
@@ -72,6 +76,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                     help="running-rms integration (default: %(default)s)")
     ev.add_argument("--discard", type=float, default=0.0, metavar="S",
                     help="initial seconds dropped after filtering (default: %(default)s)")
+    ev.add_argument("--stream", action="store_true",
+                    help="read and evaluate the record in chunks at flat memory (a long bag "
+                    "or CSV; automatic for files over 100 MB)")
     ev.add_argument("--json", action="store_true", help="print one JSON document")
     ev.set_defaults(func=command_evaluate)
 
@@ -143,8 +150,46 @@ def command_weights(args: argparse.Namespace) -> int:
     return 0
 
 
+STREAM_BYTES = 100 * 2**20
+"""``iso2631 evaluate`` streams on its own a record file larger than this (100 MB)."""
+
+
+def _size_bytes(path: str) -> int:
+    p = Path(path)
+    if p.is_dir():
+        return sum(f.stat().st_size for f in p.iterdir() if f.is_file())
+    return p.stat().st_size if p.is_file() else 0
+
+
+def _evaluate_streamed(args: argparse.Namespace) -> tuple[Iso2631Result, str, int]:
+    """The record read and evaluated in chunks (mreseat_iso2631.streaming)."""
+    source: CsvStream | BagStream
+    if is_bag_path(args.file):
+        if not args.topic:
+            msg = f"{args.file!r} is a bag; pass --topic (e.g. --topic head/accel)"
+            raise ParameterError(msg)
+        source = open_bag_stream(args.file, topic=args.topic, field=args.field, fs_hz=args.fs)
+    else:
+        source = open_csv_stream(args.file, column=args.column, fs_hz=args.fs,
+                                 time_column=args.time_column)
+    evaluator = StreamingEvaluator(source.fs_hz, args.weighting, tau_s=args.tau,
+                                   running=args.running, discard_s=args.discard)
+    for chunk in source.chunks():
+        evaluator.update(chunk)
+    return evaluator.result(), source.source, source.n_samples
+
+
 def command_evaluate(args: argparse.Namespace) -> int:
     """Evaluate the selected record; ``--json``: {aw_m_s2, mtvv_m_s2, vdv_m_s175, ...}."""
+    if args.stream or _size_bytes(args.file) > STREAM_BYTES:
+        result, source, n = _evaluate_streamed(args)
+        if args.json:
+            print(strict_json(result.summary(), indent=2))
+            return 0
+        print(f"source        {source} ({n} samples at {result.fs_hz:g} Hz, "
+              f"{result.duration_s:g} s evaluated, streamed)")
+        _print_result(args, result)
+        return 0
     signal = load_signal(args)
     result = evaluate(signal.accel_m_per_s2, signal.fs_hz, args.weighting, tau_s=args.tau,
                       running=args.running, discard_s=args.discard)
@@ -153,6 +198,11 @@ def command_evaluate(args: argparse.Namespace) -> int:
         return 0
     print(f"source        {signal.source} ({signal.accel_m_per_s2.size} samples at "
           f"{signal.fs_hz:g} Hz, {result.duration_s:g} s evaluated)")
+    _print_result(args, result)
+    return 0
+
+
+def _print_result(args: argparse.Namespace, result: Iso2631Result) -> None:
     print(f"weighting     {result.weighting}")
     print(f"aw            {result.aw_m_s2:.4g} m/s^2")
     print(f"MTVV          {result.mtvv_m_s2:.4g} m/s^2 (tau = {args.tau:g} s, {args.running}; "
@@ -161,7 +211,6 @@ def command_evaluate(args: argparse.Namespace) -> int:
           f"{result.vdv_ratio:.3f})")
     print(f"crest factor  {result.crest_factor:.3f}")
     print(f"comfort       {result.comfort}")
-    return 0
 
 
 def command_filter_error(args: argparse.Namespace) -> int:

@@ -1,0 +1,226 @@
+"""``mreseat sweep`` at scale: throughput per executor, Dask task overhead, flat memory (issue 15).
+
+Measured side by side in one run (``python bench/bench_sweep.py [--json] [--only PART]``):
+
+``throughput``
+    runs per second of a study of 10 s runs (Bell-412 + noise, skyhook and stiffness switching,
+    24 cases) in one process, on the process pool of every core and on a 2-worker Dask
+    ``LocalCluster`` (cluster start-up timed apart). Target: each parallel path keeps >= 80 %
+    of the one-process speed per worker.
+``dask``
+    the overhead of one Dask task (empty batches through the same ``run_batch``), and the task
+    size (cases per task) that brings it under 5 % of the work, from the measured per-run cost.
+``memory``
+    peak RSS of ``mreseat simulate --stream`` (Bell-412, passive and skyhook) for 60 s, 600 s and
+    2 h records, and of ``mreseat iso2631 evaluate`` on CSV records of the same lengths (each in
+    its own process, ``ru_maxrss`` of the child). Target: < 200 MB for the 2-hour record, flat in
+    the length. ``--long`` adds the 2-hour runs (minutes each).
+``projection``
+    a 1-million-run study on a 100-worker cluster, projected from the measured per-run cost and
+    task overhead (a projection, not a measurement).
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import argparse
+import math
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from bench.result_table import ResultTable  # noqa: E402
+from mreseat_study.cases import generate_cases  # noqa: E402
+from mreseat_study.engine import local_cores, make_batches, run_batches  # noqa: E402
+from mreseat_study.run_case import run_batch  # noqa: E402
+from mreseat_study.schema import parse_study  # noqa: E402
+
+MEMORY_TARGET_MB = 200.0
+EFFICIENCY_TARGET = 0.80
+
+
+def _study(n_seeds: int) -> object:
+    return parse_study({"schema": "mreseat-study", "schema_version": 1, "name": "bench",
+                        "fixed": {"excitation": "bell412-noise", "duration_s": 10.0},
+                        "baseline": False,
+                        "axes": {"seed": list(range(n_seeds)),
+                                 "controller": ["skyhook", "stiffness-switching"]}})
+
+
+def _time_executor(cases: list[object], executor: str, workers: int, batch: int) -> float:
+    batches = make_batches(cases, batch)  # type: ignore[arg-type]
+    start = time.perf_counter()
+    run_batches(batches, executor=executor, workers=workers, version="bench",
+                study_sha256="", on_rows=lambda rows: None)
+    return time.perf_counter() - start
+
+
+def throughput(table: ResultTable, info: dict[str, float]) -> None:
+    cases = generate_cases(_study(12))  # type: ignore[arg-type]
+    n = len(cases)
+    cores = local_cores()
+    run_batches(make_batches(cases[:2], 1), executor="serial", workers=1, version="w",
+                study_sha256="", on_rows=lambda rows: None)  # warm the plant cache
+    t_serial = _time_executor(cases, "serial", 1, 4)
+    t_pool = _time_executor(cases, "pool", cores, 3)
+    from distributed import Client, LocalCluster
+
+    start = time.perf_counter()
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=40)
+    client = Client(cluster)
+    t_start = time.perf_counter() - start
+    client.close()
+    cluster.close()
+    t_dask = _time_executor(cases, "dask", 2, 3)  # includes its own cluster start
+    rate_serial = n / t_serial
+    rate_pool = n / t_pool
+    rate_dask = n / max(t_dask - t_start, 1e-9)
+    info["per_run_s"] = t_serial / n
+    table.row("10 s runs/s, one process", rate_serial, "runs/s", "-", None)
+    table.row(f"10 s runs/s, process pool ({cores} workers)", rate_pool, "runs/s", "-", None)
+    table.row("10 s runs/s, Dask LocalCluster 2 workers (start-up excluded)", rate_dask,
+              "runs/s", "-", None)
+    table.row("Dask LocalCluster start-up (2 workers)", t_start, "s", "-", None)
+    eff_pool = rate_pool / (cores * rate_serial)
+    eff_dask = rate_dask / (2 * rate_serial)
+    table.row("pool speed per worker / one process", eff_pool, "-", ">= 0.8",
+              eff_pool >= EFFICIENCY_TARGET)
+    table.row("Dask speed per worker / one process", eff_dask, "-", ">= 0.8",
+              eff_dask >= EFFICIENCY_TARGET)
+
+
+def dask_overhead(table: ResultTable, info: dict[str, float]) -> None:
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=40)
+    client = Client(cluster)
+    try:
+        n_tasks = 400
+        client.gather([client.submit(run_batch, [], "v", "", pure=False) for _ in range(20)])
+        start = time.perf_counter()
+        futures = [client.submit(run_batch, [], "v", "", pure=False) for _ in range(n_tasks)]
+        client.gather(futures)
+        wall = time.perf_counter() - start
+    finally:
+        client.close()
+        cluster.close()
+    # two workers ran the empty tasks in parallel: the overhead per task per worker
+    per_task = wall * 2 / n_tasks
+    info["task_overhead_s"] = per_task
+    table.row("Dask overhead per task (empty batch, per worker)", per_task * 1e3, "ms", "-",
+              None)
+    per_run = info.get("per_run_s")
+    if per_run:
+        amortising = math.ceil(per_task / (0.05 * per_run))
+        table.row("cases per task for < 5 % task overhead", amortising, "cases", "-", None)
+
+
+def _peak_rss_mb(args: list[str]) -> tuple[float, float]:
+    """(peak RSS [MB], wall [s]) of one child process."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    start = time.perf_counter()
+    code = ("import resource, subprocess, sys\n"
+            f"r = subprocess.run({args!r}, capture_output=True)\n"
+            "if r.returncode:\n    sys.stderr.write(r.stderr.decode()[-500:])\n"
+            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, r.returncode)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         check=True)
+    wall = time.perf_counter() - start
+    kb, rc = out.stdout.split()
+    if rc != "0":
+        msg = f"{args} failed: {out.stderr}"
+        raise RuntimeError(msg)
+    return int(kb) / 1024.0, wall
+
+
+def _write_csv(path: Path, seconds: float) -> None:
+    fs = 1000.0
+    rng = np.random.default_rng(0)
+    with path.open("w") as handle:
+        handle.write("time_s,accel_m_per_s2\n")
+        block = 600_000
+        n = round(seconds * fs)
+        for start in range(0, n, block):
+            k = np.arange(start, min(start + block, n))
+            t = k / fs
+            a = np.sin(2 * np.pi * 5.4 * t) + 0.3 * rng.standard_normal(k.size)
+            np.savetxt(handle, np.column_stack([t, a]), delimiter=",", fmt="%.6f")
+
+
+def memory(table: ResultTable, long: bool) -> None:
+    mreseat = [sys.executable, "-m", "mreseat"]
+    lengths = [60.0, 600.0] + ([7200.0] if long else [])
+    for controller in ("passive", "skyhook"):
+        for seconds in lengths:
+            peak, wall = _peak_rss_mb([*mreseat, "simulate", "--excitation", "bell412",
+                                       "--controller", controller, "--duration", str(seconds),
+                                       "--stream", "--json"])
+            target = seconds >= 7200.0
+            table.row(f"simulate --stream {controller}, {seconds:g} s: peak RSS", peak, "MB",
+                      "< 200" if target else "-", peak < MEMORY_TARGET_MB if target else None)
+            table.row(f"simulate --stream {controller}, {seconds:g} s: wall", wall, "s", "-",
+                      None)
+    with tempfile.TemporaryDirectory() as tmp:
+        for seconds in lengths:
+            path = Path(tmp) / f"floor_{seconds:g}.csv"
+            _write_csv(path, seconds)
+            peak, wall = _peak_rss_mb([*mreseat, "iso2631", "evaluate", str(path), "--stream",
+                                       "--json"])
+            target = seconds >= 7200.0
+            table.row(f"iso2631 evaluate --stream CSV, {seconds:g} s: peak RSS", peak, "MB",
+                      "< 200" if target else "-", peak < MEMORY_TARGET_MB if target else None)
+            table.row(f"iso2631 evaluate --stream CSV, {seconds:g} s: wall", wall, "s", "-",
+                      None)
+
+
+def projection(table: ResultTable, info: dict[str, float]) -> None:
+    per_run = info.get("per_run_s")
+    overhead = info.get("task_overhead_s")
+    if not per_run or not overhead:
+        return
+    runs, workers = 1_000_000, 100
+    batch = max(1, math.ceil(overhead / (0.05 * per_run)))
+    tasks = math.ceil(runs / batch)
+    wall = (runs * per_run + tasks * overhead) / workers
+    table.row(f"PROJECTION: 1e6 runs of 10 s on {workers} workers ({batch} cases/task)",
+              wall / 3600.0, "h", "-", None)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--only", choices=("throughput", "dask", "memory", "projection"))
+    parser.add_argument("--long", action="store_true", help="also the 2-hour records")
+    args = parser.parse_args()
+    table = ResultTable()
+    info: dict[str, float] = {}
+    load = os.getloadavg()[0]
+    table.row("load average at start (1 min)", load, "-", "-", None)
+    if args.only in (None, "throughput", "projection"):
+        throughput(table, info)
+    if args.only in (None, "dask", "projection"):
+        dask_overhead(table, info)
+    if args.only in (None, "projection"):
+        projection(table, info)
+    if args.only in (None, "memory"):
+        memory(table, args.long)
+    resource.getrusage(resource.RUSAGE_SELF)
+    return table.report(as_json=args.json)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
