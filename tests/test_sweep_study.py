@@ -123,3 +123,17 @@ def test_the_built_in_studies_load() -> None:
         sizes[name] = len(generate_cases(study))
     assert sizes["smoke"] <= 50
     assert sizes["population"] >= 6 * 3 * 3 * 2
+
+
+def test_offline_controllers_are_tuned_on_the_case_own_seat() -> None:
+    from mreseat_control.best_constant import find_best_constant_current
+    from mreseat_study.build import build_inputs
+
+    values = {"excitation": "noise", "duration_s": 1.5, "controller": "best-constant",
+              "occupant_mass_kg": 100.0, "parallel_stiffness_n_per_m": 20000.0}
+    inputs = build_inputs(values)
+    assert inputs.plant is not default_plant_for(inputs.config, 1e-3)
+    tuned = find_best_constant_current(inputs.excitation, inputs.config, plant=inputs.plant)
+    on_default = find_best_constant_current(inputs.excitation, inputs.config)
+    assert inputs.controller.constant_current_a == tuned.current_a  # type: ignore[attr-defined]
+    assert tuned.current_a != pytest.approx(on_default.current_a, abs=1e-3)
