@@ -40,6 +40,7 @@ from mreseat_plant.excitation.profiles import EXCITATION_NAMES
 
 __all__ = [
     "CONTINUOUS",
+    "FORMATS",
     "PARAMETERS",
     "STUDY_SCHEMA",
     "Parameter",
@@ -51,6 +52,8 @@ __all__ = [
 STUDY_SCHEMA = "mreseat-study"
 STUDY_SCHEMA_VERSION = 1
 SAMPLINGS = ("grid", "list", "lhs")
+FORMATS = ("parquet", "csv")
+"""Formats of the results table (``mreseat sweep --format``)."""
 EXCITATIONS = (*EXCITATION_NAMES, "csv")
 """The built-in profiles, and ``csv``: the floor record of ``floor_csv``."""
 

@@ -22,12 +22,10 @@ import pyarrow.parquet as pq
 
 from mreseat_core.errors import ConfigError
 from mreseat_study.run_case import METRIC_COLUMNS
-from mreseat_study.schema import PARAMETERS
+from mreseat_study.schema import FORMATS, PARAMETERS
 
 __all__ = ["FORMATS", "TIMING_COLUMNS", "compact", "read_rows", "results_path", "schema",
            "write_part"]
-
-FORMATS = ("parquet", "csv")
 
 TIMING_COLUMNS = ("run_time_s",)
 """Columns that depend on where and when a case ran (left out of the bit-for-bit checks)."""

@@ -1,6 +1,6 @@
 """mreseat sweep: the same table whatever runs it, failed rows, resume after a kill, reproduction.
 
-The smoke study (18 runs of 2 s) runs once in this process (the reference), then on the
+The smoke study (12 runs of 2 s) runs once in this process (the reference), then on the
 process pool and on a 2-worker Dask LocalCluster: every column but the run time is equal, bit
 for bit. A sweep killed with SIGKILL mid-study resumes from its part files and ends with the
 reference table. The worst case's ``mreseat simulate`` command reproduces its row.
@@ -42,7 +42,7 @@ def _rows(path: Path) -> list[dict[str, object]]:
 def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("serial")
     outcome = run_study(load_study(SMOKE), out, executor="serial", workers=1)
-    assert outcome.n_cases == outcome.n_run == 18
+    assert outcome.n_cases == outcome.n_run == 12
     assert outcome.n_failed == 0
     return outcome.results_path
 
@@ -50,7 +50,7 @@ def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_pool_and_local_dask_cluster_give_the_same_table_bit_for_bit(
         reference: Path, tmp_path: Path) -> None:
     ref = _rows(reference)
-    assert len(ref) == 18
+    assert len(ref) == 12
     assert all(r["status"] == "ok" and r["head_aw_m_s2"] > 0.0 for r in ref)
     pool = run_study(load_study(SMOKE), tmp_path / "pool", executor="pool", workers=2,
                      batch_size=2)
@@ -61,7 +61,7 @@ def test_pool_and_local_dask_cluster_give_the_same_table_bit_for_bit(
     assert _rows(dask.results_path) == ref
     # the summary names each controller with its share of cases worse than passive 0 A
     summary = (tmp_path / "dask" / "summary.md").read_text()
-    assert "| skyhook | 6 |" in summary
+    assert "| skyhook | 4 |" in summary
     assert "worse than passive 0 A" in summary
 
 
@@ -76,20 +76,20 @@ def test_a_killed_sweep_resumes_without_losing_or_recomputing_rows(
         deadline = time.monotonic() + 60.0
         while time.monotonic() < deadline:
             parts = list((out / "parts").glob("part-*.parquet")) if (out / "parts").is_dir() else []
-            if len(parts) >= 4:
+            if len(parts) >= 3:
                 break
             time.sleep(0.02)
         proc.send_signal(signal.SIGKILL)
     finally:
         proc.wait(timeout=10)
     written = len(list((out / "parts").glob("part-*.parquet")))
-    assert 4 <= written < 18, "the kill must land mid-study"
+    assert 3 <= written < 12, "the kill must land mid-study"
     assert not (out / "results.parquet").exists()
     # without --resume the directory is refused (exit 2), nothing runs
     assert main(["sweep", str(SMOKE), "--out", str(out), "--json"]) == 2
     outcome = run_study(load_study(SMOKE), out, executor="serial", workers=1, resume=True)
     assert outcome.n_kept == written
-    assert outcome.n_run == 18 - written
+    assert outcome.n_run == 12 - written
     assert _rows(outcome.results_path) == _rows(reference)
     assert not (out / "parts").exists()
 

@@ -19,10 +19,7 @@ import sys
 
 from mreseat_core.errors import ParameterError
 from mreseat_core.strict_json import strict_json
-from mreseat_study.engine import progress_enabled
-from mreseat_study.schema import load_study
-from mreseat_study.sweep import run_study
-from mreseat_study.table import FORMATS
+from mreseat_study.schema import FORMATS, load_study
 
 __all__ = ["command", "register"]
 
@@ -65,6 +62,10 @@ def command(args: argparse.Namespace) -> int:
         if value is not None and value < (0 if name == "limit" else 1):
             msg = f"--{name.replace('_', '-')}={value!r} is out of range; expected an integer >= 1"
             raise ParameterError(msg)
+    # pyarrow (45 MB) is loaded by the sweep only, not by every mreseat command
+    from mreseat_study.engine import progress_enabled
+    from mreseat_study.sweep import run_study
+
     study = load_study(args.study)
     if args.workers is not None or args.scheduler is not None:
         executor, workers = "dask", args.workers or 1
