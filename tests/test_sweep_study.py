@@ -133,7 +133,12 @@ def test_offline_controllers_are_tuned_on_the_case_own_seat() -> None:
               "occupant_mass_kg": 100.0, "parallel_stiffness_n_per_m": 20000.0}
     inputs = build_inputs(values)
     assert inputs.plant is not default_plant_for(inputs.config, 1e-3)
-    tuned = find_best_constant_current(inputs.excitation, inputs.config, plant=inputs.plant)
-    on_default = find_best_constant_current(inputs.excitation, inputs.config)
-    assert inputs.controller.constant_current_a == tuned.current_a  # type: ignore[attr-defined]
-    assert tuned.current_a != pytest.approx(on_default.current_a, abs=1e-3)
+    result = inputs.controller.result  # type: ignore[attr-defined]
+    assert inputs.controller.constant_current_a == result.current_a  # type: ignore[attr-defined]
+    # its grid (0..2 A, 21 points) was simulated on the case's seat, not on the default one
+    own = find_best_constant_current(inputs.excitation, inputs.config, n_grid=5, refine=False,
+                                     plant=inputs.plant)
+    default = find_best_constant_current(inputs.excitation, inputs.config, n_grid=5,
+                                         refine=False)
+    assert list(result.grid_value[::5]) == list(own.grid_value)
+    assert not np.allclose(own.grid_value, default.grid_value, rtol=1e-3)
