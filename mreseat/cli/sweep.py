@@ -84,14 +84,17 @@ def command(args: argparse.Namespace) -> int:
            "summary": str(outcome.summary_path), "report": str(report) if report else None,
            "cases": outcome.n_cases, "run": outcome.n_run, "kept": outcome.n_kept,
            "failed": outcome.n_failed, "wall_time_s": outcome.wall_time_s,
-           "executor": outcome.executor, "workers": outcome.workers,
+           "executor": outcome.executor,
+           "workers": None if args.scheduler else outcome.workers, "scheduler": args.scheduler,
            "code_version": outcome.code_version}
     if args.json:
         print(strict_json(doc, indent=2))
     else:
         print(f"{study.name}: {outcome.n_cases} cases, {outcome.n_run} run, {outcome.n_kept} "
               f"kept, {outcome.n_failed} failed in {outcome.wall_time_s:.1f} s "
-              f"({outcome.executor}, {outcome.workers} worker(s))")
+              f"({outcome.executor}, "
+              + (f"scheduler {args.scheduler})" if args.scheduler
+                 else f"{outcome.workers} worker(s))"))
         print(f"wrote {outcome.results_path} and {outcome.summary_path}"
               + (f" and {report}" if report else ""))
         sys.stdout.write(outcome.summary_path.read_text(encoding="utf-8"))
