@@ -30,7 +30,7 @@ from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
-from mreseat_core.errors import ParameterError
+from mreseat_core.errors import ConfigError, ParameterError
 from mreseat_study.cases import Case
 from mreseat_study.run_case import failed_rows, run_batch
 
@@ -101,7 +101,12 @@ def _dask(batches: Sequence[Batch], version: str, study: str, workers: int,
                                processes=True, dashboard_address=None, silence_logs=40)
         client = Client(cluster)  # type: ignore[no-untyped-call]
     else:
-        client = Client(scheduler, timeout="10s")  # type: ignore[no-untyped-call]
+        try:
+            client = Client(scheduler, timeout="10s")  # type: ignore[no-untyped-call]
+        except (OSError, TimeoutError, ValueError) as err:
+            msg = (f"--scheduler {scheduler!r}: cannot reach a Dask scheduler there ({err}); "
+                   "expected tcp://HOST:PORT of a running `dask scheduler`")
+            raise ConfigError(msg) from err
     try:
         futures = {client.submit(run_batch, b.cases, version, study, retries=1, pure=False): b
                    for b in batches}

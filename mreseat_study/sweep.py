@@ -80,7 +80,9 @@ def _manifest(out_dir: Path, study: Study, resume: bool) -> None:
                    f" sha256 {str(old.get('study_sha256'))[:12]}); expected an empty directory "
                    "or the same study file")
             raise ConfigError(msg)
-        if not resume:
+        has_rows = any((out_dir / f"results.{f}").is_file() for f in FORMATS) or (
+            out_dir / "parts").is_dir()
+        if not resume and has_rows:
             msg = (f"--out {str(out_dir)!r} already holds results of this study; pass --resume "
                    "to keep them and run the rest, or choose another directory")
             raise ConfigError(msg)
