@@ -16,7 +16,7 @@ setup(
     version="0.1.0",
     packages=find_packages(include=["mreseat_core*", "mreseat_iso2631*", "mreseat_plant*",
                                     "mreseat_design*", "mreseat_control*", "mreseat_msgs_py*",
-                                    "mreseat", "mreseat.*"]),
+                                    "mreseat_study*", "mreseat", "mreseat.*"]),
     package_data={
         "mreseat_plant": ["py.typed", "data/*.yaml", "data/*.csv"],
         "mreseat_control": ["py.typed", "data/*.yaml", "data/*.json"],
@@ -24,6 +24,7 @@ setup(
         "mreseat_core": ["py.typed"],
         "mreseat_iso2631": ["py.typed"],
         "mreseat_design": ["py.typed"],
+        "mreseat_study": ["py.typed"],
         "mreseat": ["py.typed"],
     },
     data_files=[
