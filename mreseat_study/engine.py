@@ -67,26 +67,28 @@ def _serial(batches: Sequence[Batch], version: str, study: str) -> Iterator[Rows
 
 
 def _pool(batches: Sequence[Batch], version: str, study: str, workers: int) -> Iterator[Rows]:
-    pending = list(batches)
-    tries: dict[int, int] = {}
-    while pending:
-        broken: list[Batch] = []
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures: dict[Future[Rows], Batch] = {
-                pool.submit(run_batch, b.cases, version, study): b for b in pending}
-            for future in as_completed(futures):
-                batch = futures[future]
-                try:
-                    yield future.result()
-                except (BrokenProcessPool, OSError, RuntimeError) as err:
-                    key = batch.cases[0].index
-                    tries[key] = tries.get(key, 0) + 1
-                    if tries[key] >= 2:
-                        yield failed_rows(batch.cases, version, study,
-                                          f"worker failed twice: {type(err).__name__}: {err}")
-                    else:
-                        broken.append(batch)
-        pending = broken
+    """The pool; batches lost with a broken pool are retried once, each in a pool of its own.
+
+    A dying worker breaks the whole pool, so every batch in flight fails with it; running
+    each of those once more alone tells the batch that kills its worker (failed rows) from
+    the ones that were only in its way.
+    """
+    broken: list[Batch] = []
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures: dict[Future[Rows], Batch] = {
+            pool.submit(run_batch, b.cases, version, study): b for b in batches}
+        for future in as_completed(futures):
+            try:
+                yield future.result()
+            except (BrokenProcessPool, OSError, RuntimeError):
+                broken.append(futures[future])
+    for batch in sorted(broken, key=lambda b: b.cases[0].index):
+        try:
+            with ProcessPoolExecutor(max_workers=1) as alone:
+                yield alone.submit(run_batch, batch.cases, version, study).result()
+        except (BrokenProcessPool, OSError, RuntimeError) as err:
+            yield failed_rows(batch.cases, version, study,
+                              f"worker failed twice: {type(err).__name__}: {err}")
 
 
 def _dask(batches: Sequence[Batch], version: str, study: str, workers: int,

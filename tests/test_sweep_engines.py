@@ -138,3 +138,36 @@ def test_the_worst_cases_command_reproduces_its_row(reference: Path,
     for name in ("head_aw_m_s2", "head_mtvv_m_s2", "head_vdv_m_s175", "mre_strain_peak",
                  "mean_current_a", "head_peak_m_s2"):
         assert doc["metrics"][name] == pytest.approx(worst[name], rel=1e-12, abs=0.0), name
+
+
+def test_a_dying_pool_worker_is_retried_once_then_its_cases_are_failed_rows(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A worker process that dies (os._exit) breaks the pool: its batch runs on a new pool."""
+    import mreseat_study.run_case as run_case
+
+    real = run_case._attempt
+    marker = tmp_path / "died-once"
+
+    def dying(case: object) -> dict[str, object]:  # inherited by the forked pool workers
+        index = case.index  # type: ignore[attr-defined]
+        if index == 1 and not marker.exists():
+            marker.write_text("x")
+            os._exit(3)
+        if index == 2:
+            os._exit(3)
+        return real(case)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(run_case, "_attempt", dying)
+    study = tmp_path / "three.yaml"
+    study.write_text(yaml.safe_dump({
+        "schema": "mreseat-study", "schema_version": 1, "sampling": "list",
+        "fixed": {"duration_s": 1.5, "excitation": "bump"},
+        "cases": [{"amplitude_scale": 1.0}, {"amplitude_scale": 0.5},
+                  {"amplitude_scale": 0.25}]}))
+    outcome = run_study(load_study(study), tmp_path / "out", executor="pool", workers=2,
+                        batch_size=1)
+    rows = {r["case_index"]: r for r in pq.read_table(outcome.results_path).to_pylist()}
+    assert marker.exists()
+    assert rows[0]["status"] == rows[1]["status"] == "ok"
+    assert rows[2]["status"] == "failed"
+    assert "worker failed twice" in rows[2]["error"]
