@@ -14,8 +14,8 @@ batch is written at once as a part file (:mod:`mreseat_study.table`). The execut
     (``--scheduler tcp://HOST:8786``); the workers need this package installed and the
     study's input files at the same paths.
 
-A task whose worker dies is retried once (Dask: ``retries=1``; the pool: resubmitted to a new
-pool), then its cases become failed rows. Every row depends only on its case, so the table
+A task whose worker dies is retried once (Dask: ``retries=1``; the pool: alone in a new pool),
+then its cases become failed rows. Every row depends only on its case, so the table
 is the same, bit for bit outside :data:`~mreseat_study.table.TIMING_COLUMNS`, whatever ran it.
 """
 
