@@ -10,7 +10,7 @@ batch is written at once as a part file (:mod:`mreseat_study.table`). The execut
     core), the embedded default;
 ``dask``
     ``dask.distributed``: a ``LocalCluster`` of ``workers`` single-threaded worker processes
-    (``mreseat sweep --workers N``), or an existing cluster's scheduler
+    forked from this one (``mreseat sweep --workers N``), or an existing cluster's scheduler
     (``--scheduler tcp://HOST:8786``); the workers need this package installed and the
     study's input files at the same paths.
 
@@ -98,9 +98,14 @@ def _dask(batches: Sequence[Batch], version: str, study: str, workers: int,
 
     cluster = None
     if scheduler is None:
-        # distributed ships no type hints for these (untyped calls)
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1,  # type: ignore[no-untyped-call]
-                               processes=True, dashboard_address=None, silence_logs=40)
+        import dask
+
+        # Local workers are forked from this process: they start with mreseat imported and
+        # its plant cache warm (spawned workers spend seconds importing scipy & co before
+        # their first task). distributed ships no type hints for these (untyped calls).
+        with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1,  # type: ignore[no-untyped-call]
+                                   processes=True, dashboard_address=None, silence_logs=40)
         client = Client(cluster)  # type: ignore[no-untyped-call]
     else:
         try:

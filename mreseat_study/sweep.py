@@ -121,6 +121,7 @@ def run_study(study: Study, out_dir: str | Path, *, executor: str = "pool",
     if progress and todo:
         from tqdm import tqdm
 
+        tqdm.monitor_interval = 0  # no monitor thread: the pool and Dask workers are forked
         bar = tqdm(total=len(todo), file=sys.stderr, desc=f"sweep {study.name}", unit="run",
                    mininterval=0.5)
     done = [0]
