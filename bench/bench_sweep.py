@@ -67,6 +67,36 @@ def _time_executor(cases: list[object], executor: str, workers: int, batch: int)
     return time.perf_counter() - start
 
 
+def _local_cluster() -> tuple[object, object]:
+    """A 2-worker LocalCluster as ``mreseat sweep --workers 2`` starts it (forked workers)."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=40)
+    return cluster, Client(cluster)
+
+
+def _dask_run(cases: list[object], batch: int) -> tuple[float, float]:
+    """(cluster start-up [s], the batches' wall time on it [s])."""
+    from distributed import as_completed
+
+    start = time.perf_counter()
+    cluster, client = _local_cluster()
+    t_start = time.perf_counter() - start
+    try:
+        start = time.perf_counter()
+        futures = [client.submit(run_batch, b.cases, "bench", "", pure=False)  # type: ignore[attr-defined]
+                   for b in make_batches(cases, batch)]  # type: ignore[arg-type]
+        for future in as_completed(futures):
+            future.result()
+        return t_start, time.perf_counter() - start
+    finally:
+        client.close()  # type: ignore[attr-defined]
+        cluster.close()  # type: ignore[attr-defined]
+
+
 def throughput(table: ResultTable, info: dict[str, float]) -> None:
     cases = generate_cases(_study(12))  # type: ignore[arg-type]
     n = len(cases)
@@ -75,25 +105,16 @@ def throughput(table: ResultTable, info: dict[str, float]) -> None:
                 study_sha256="", on_rows=lambda rows: None)  # warm the plant cache
     t_serial = _time_executor(cases, "serial", 1, 4)
     t_pool = _time_executor(cases, "pool", cores, 3)
-    from distributed import Client, LocalCluster
-
-    start = time.perf_counter()
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=40)
-    client = Client(cluster)
-    t_start = time.perf_counter() - start
-    client.close()
-    cluster.close()
-    t_dask = _time_executor(cases, "dask", 2, 3)  # includes its own cluster start
+    t_start, t_dask = _dask_run(cases, 3)
     rate_serial = n / t_serial
     rate_pool = n / t_pool
-    rate_dask = n / max(t_dask - t_start, 1e-9)
+    rate_dask = n / t_dask
     info["per_run_s"] = t_serial / n
     table.row("10 s runs/s, one process", rate_serial, "runs/s", "-", None)
     table.row(f"10 s runs/s, process pool ({cores} workers)", rate_pool, "runs/s", "-", None)
     table.row("10 s runs/s, Dask LocalCluster 2 workers (start-up excluded)", rate_dask,
               "runs/s", "-", None)
-    table.row("Dask LocalCluster start-up (2 workers)", t_start, "s", "-", None)
+    table.row("Dask LocalCluster start-up (2 forked workers)", t_start, "s", "-", None)
     eff_pool = rate_pool / (cores * rate_serial)
     eff_dask = rate_dask / (2 * rate_serial)
     table.row("pool speed per worker / one process", eff_pool, "-", ">= 0.8",
@@ -103,21 +124,18 @@ def throughput(table: ResultTable, info: dict[str, float]) -> None:
 
 
 def dask_overhead(table: ResultTable, info: dict[str, float]) -> None:
-    from distributed import Client, LocalCluster
-
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=40)
-    client = Client(cluster)
+    cluster, client = _local_cluster()
     try:
         n_tasks = 400
-        client.gather([client.submit(run_batch, [], "v", "", pure=False) for _ in range(20)])
+        submit = client.submit  # type: ignore[attr-defined]
+        client.gather([submit(run_batch, [], "v", "", pure=False) for _ in range(20)])  # type: ignore[attr-defined]
         start = time.perf_counter()
-        futures = [client.submit(run_batch, [], "v", "", pure=False) for _ in range(n_tasks)]
-        client.gather(futures)
+        futures = [submit(run_batch, [], "v", "", pure=False) for _ in range(n_tasks)]
+        client.gather(futures)  # type: ignore[attr-defined]
         wall = time.perf_counter() - start
     finally:
-        client.close()
-        cluster.close()
+        client.close()  # type: ignore[attr-defined]
+        cluster.close()  # type: ignore[attr-defined]
     # two workers ran the empty tasks in parallel: the overhead per task per worker
     per_task = wall * 2 / n_tasks
     info["task_overhead_s"] = per_task
