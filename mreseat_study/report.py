@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from mreseat_study.schema import PARAMETERS, Study
-from mreseat_study.summary import reductions
+from mreseat_study.summary import WORSE_TOLERANCE, reductions
 from mreseat_study.table import read_rows
 
 __all__ = ["simulate_command", "write_report"]
@@ -151,7 +151,8 @@ def write_report(study: Study, out_dir: Path, results: Path) -> Path:
         worst = max(mine, key=lambda r: float(r["head_aw_m_s2"]))  # type: ignore[arg-type]
         lines.append(f"| {name} | {worst['case_id']} | {float(worst['head_aw_m_s2']):.4f} | "  # type: ignore[arg-type]
                      f"`{shlex.join(simulate_command(worst))}` |")
-    losses = sorted(((x, r) for r, x in red if x < 0.0 and r["controller"] != "passive"),
+    losses = sorted(((x, r) for r, x in red
+                     if x < -WORSE_TOLERANCE and r["controller"] != "passive"),
                     key=lambda pair: pair[0])
     lines += ["", "## Largest losses against passive 0 A", "",
               "| controller | case | reduction | reproduce |", "|---|---|---|---|"]

@@ -2,7 +2,10 @@
 
 The passive reference of a row is the row of controller ``passive`` at 0 A (no options, or
 ``current_a: 0``) with every other parameter equal. ``reduction`` is
-``1 - aw / aw_passive`` (positive = better than passive).
+``1 - aw / aw_passive`` (positive = better than passive). A row counts as *worse than passive*
+when its reduction is below ``-WORSE_TOLERANCE`` (1e-9): the engines ``simulate`` picks agree to
+that (``mreseat_plant.simulation.run``), so a controller that commands 0 A all the time (the
+frequency-scheduled map under Bell-412) is not counted worse for a 1e-12 rounding difference.
 """
 
 from __future__ import annotations
@@ -14,7 +17,10 @@ from pathlib import Path
 
 from mreseat_study.schema import PARAMETERS, Study
 
-__all__ = ["passive_key", "reductions", "write_summary"]
+__all__ = ["WORSE_TOLERANCE", "passive_key", "reductions", "write_summary"]
+
+WORSE_TOLERANCE = 1e-9
+"""Relative head-aw difference below which a row is not counted worse than passive."""
 
 
 def passive_key(row: dict[str, object]) -> tuple[object, ...]:
@@ -67,8 +73,8 @@ def write_summary(path: Path, study: Study, rows: Sequence[dict[str, object]], *
         aws = [float(r["head_aw_m_s2"]) for r in group]  # type: ignore[arg-type]
         worst = max(group, key=lambda r: float(r["head_aw_m_s2"]))  # type: ignore[arg-type]
         mine = [x for r, x in red if _label(r) == label]
-        share = (f"{100.0 * sum(1 for x in mine if x < 0.0) / len(mine):.1f} % "
-                 f"({sum(1 for x in mine if x < 0.0)}/{len(mine)})" if mine else "-")
+        worse = sum(1 for x in mine if x < -WORSE_TOLERANCE)
+        share = f"{100.0 * worse / len(mine):.1f} % ({worse}/{len(mine)})" if mine else "-"
         mean_red = f"{100.0 * sum(mine) / len(mine):+.2f} %" if mine else "-"
         lines.append(f"| {label} | {len(group)} | {sum(aws) / len(aws):.4f} | "
                      f"{max(aws):.4f} | {worst['case_id']} | {mean_red} | {share} |")
