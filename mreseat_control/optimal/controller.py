@@ -10,6 +10,7 @@ from mreseat_control.optimal.limit import semi_active_limit
 if TYPE_CHECKING:
     from mreseat_plant.excitation.profiles import FloorExcitation
     from mreseat_plant.simulation.config import SimulationConfig
+    from mreseat_plant.simulation.plant import DiscretePlant
 
 __all__ = ["LimitController"]
 
@@ -33,11 +34,13 @@ class LimitController(TrajectoryController):
     def __init__(self, excitation: FloorExcitation | str = "bell412-noise", *,
                  duration_s: float = 10.0, seed: int = 0,
                  config: SimulationConfig | None = None, objective: str = "aw",
-                 max_iter: int = 300, cache: bool = True, progress: bool = False) -> None:
+                 max_iter: int = 300, cache: bool = True, progress: bool = False,
+                 plant: DiscretePlant | None = None) -> None:
         if isinstance(excitation, str):
             from mreseat_plant.excitation.profiles import make_excitation
 
             excitation = make_excitation(excitation, duration_s, 1000.0, seed)
         self.limit = semi_active_limit(excitation, config, objective=objective,
-                                       max_iter=max_iter, cache=cache, progress=progress)
+                                       max_iter=max_iter, cache=cache, progress=progress,
+                                       plant=plant)
         super().__init__(self.limit.currents_a, name="limit")
