@@ -54,10 +54,21 @@ from numpy.typing import NDArray
 from mreseat_core.errors import ParameterError
 from mreseat_core.validation import require_positive
 from mreseat_iso2631.digital import digital_sos
+from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
 from mreseat_plant.simulation.plant import DiscretePlant
 
 __all__ = ["DEFAULT_MEASUREMENT_NOISE", "RelativeSeatModel", "SeatObserver",
-           "WeightingStateSpace", "discretise_relative", "weighting_state_space"]
+           "WeightingStateSpace", "discretise_relative", "plant_at_step",
+           "weighting_state_space"]
+
+def plant_at_step(plant: DiscretePlant | None, config: SimulationConfig,
+                  dt_s: float) -> DiscretePlant:
+    """The model a causal law runs inside itself: ``plant`` where it steps at ``dt_s``, else
+    the config's default plant at ``dt_s`` (the node's control step may differ)."""
+    if plant is not None and abs(plant.dt_s - dt_s) < 1e-12:
+        return plant
+    return default_plant_for(config, dt_s)
+
 
 DEFAULT_MEASUREMENT_NOISE = (1e-5, 1e-4, 1e-2, 1e-2)
 """Rms sensor noise assumed by the observer: MRE deflection [m], relative velocity [m/s],

@@ -42,13 +42,18 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
-from mreseat_control.causal_model import RelativeSeatModel, SeatObserver, weighting_state_space
+from mreseat_control.causal_model import (
+    RelativeSeatModel,
+    SeatObserver,
+    plant_at_step,
+    weighting_state_space,
+)
 from mreseat_control.harmonic_predictor import HarmonicPredictor
 from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_core.interfaces import Measurement
 from mreseat_core.validation import require_positive
 from mreseat_plant.excitation.profiles import BELL412_FREQS_HZ
-from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
+from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.plant import DiscretePlant
 
 __all__ = ["AugmentedSeat", "ClippedOptimalController", "augmented_seat", "current_for_force",
@@ -235,8 +240,7 @@ class ClippedOptimalController:
             self._build(require_positive("dt_s", dt_s, "s"))
 
     def _build(self, dt_s: float) -> None:
-        plant = self._plant if self._plant is not None and abs(self._plant.dt_s - dt_s) < 1e-12 \
-            else default_plant_for(self._config, dt_s)
+        plant = plant_at_step(self._plant, self._config, dt_s)
         self.dt_s = dt_s
         self.model = RelativeSeatModel(plant, self._config.mre_freq_hz)
         self.observer = SeatObserver(self.model)

@@ -38,14 +38,14 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
-from mreseat_control.causal_model import RelativeSeatModel, SeatObserver
+from mreseat_control.causal_model import RelativeSeatModel, SeatObserver, plant_at_step
 from mreseat_control.clipped_optimal import augmented_seat
 from mreseat_control.harmonic_predictor import HarmonicPredictor
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Measurement
 from mreseat_core.validation import require_positive
 from mreseat_plant.excitation.profiles import BELL412_FREQS_HZ, NOISE_BAND_HZ
-from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
+from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.plant import DiscretePlant
 
 __all__ = ["PredictiveController", "band_noise_correlation", "horizon_matrices"]
@@ -145,8 +145,7 @@ class PredictiveController:
             self._build(require_positive("dt_s", dt_s, "s"))
 
     def _build(self, dt_s: float) -> None:
-        plant = self._plant if self._plant is not None and abs(self._plant.dt_s - dt_s) < 1e-12 \
-            else default_plant_for(self._config, dt_s)
+        plant = plant_at_step(self._plant, self._config, dt_s)
         self.dt_s = dt_s
         horizon = max(1, round(self.horizon_s / dt_s))
         if horizon > 1000:

@@ -8,14 +8,23 @@ from typing import Any
 
 import pytest
 
+LOCKSTEP_ONLY_MODULES = frozenset({"test_demo", "test_demo_unchanged", "test_floor_injection",
+                                   "test_foxglove_bridge", "test_run_paths"})
+"""ROS test modules that run lock-step graphs only: their results do not depend on the CPU
+they get (the plant paces the loop), so they may run beside the real-time tests."""
+
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Under pytest-xdist (``make test``: ``-n 2 --dist loadgroup``) every ROS test is in
-    one group, so they run one after the other on one worker (graphs that share the CPU
-    with each other miss their real-time rules); the ROS-free tests run on the other."""
+    """Under pytest-xdist (``make test``: ``-n 2 --dist loadgroup``) every ROS test that runs
+    a real-time graph or times a fault is in one group, so they run one after the other on
+    one worker (two such graphs sharing the CPU miss their real-time rules); the ROS-free
+    tests and the lock-step-only graphs run on the other."""
     for item in items:
-        if item.get_closest_marker("ros") is not None:
-            item.add_marker(pytest.mark.xdist_group("ros"))
+        if item.get_closest_marker("ros") is None:
+            continue
+        if item.module is not None and item.module.__name__ in LOCKSTEP_ONLY_MODULES:
+            continue
+        item.add_marker(pytest.mark.xdist_group("ros"))
 
 
 @pytest.fixture
