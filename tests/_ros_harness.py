@@ -18,10 +18,21 @@ ROOT = Path(__file__).resolve().parents[1]
 LAUNCH_DIR = ROOT / "ros_ws" / "src" / "mreseat" / "launch"
 
 
+def random_domain_id() -> int:
+    """A random ``ROS_DOMAIN_ID`` of this test process's own range: under pytest-xdist each
+    worker draws from its own 100 ids (gw0: 1-100, gw1: 101-200), so two tests running at
+    once on two workers never share a domain (with one range, a pair of concurrent graphs
+    met in the same domain once in 200, and both runs broke)."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    index = int(worker[2:]) if worker[2:].isdigit() else 0
+    first = 1 + 100 * (index % 2)
+    return random.SystemRandom().randint(first, first + 99)
+
+
 def ros_env() -> dict[str, str]:
     """The environment of one test: a random domain, discovery limited to this host."""
     env = dict(os.environ)
-    env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 200))
+    env["ROS_DOMAIN_ID"] = str(random_domain_id())
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env.pop("ROS_LOCALHOST_ONLY", None)
     env["PYTHONUNBUFFERED"] = "1"

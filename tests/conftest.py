@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import random
 from collections.abc import Iterator
 from typing import Any
 
 import pytest
+from _ros_harness import random_domain_id
 
 LOCKSTEP_ONLY_MODULES = frozenset({"test_demo", "test_demo_unchanged", "test_floor_injection",
                                    "test_foxglove_bridge", "test_run_paths"})
@@ -33,6 +33,6 @@ def context(monkeypatch: pytest.MonkeyPatch) -> Iterator[Any]:
     rclpy = pytest.importorskip("rclpy")
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=random.SystemRandom().randint(1, 200))
+    rclpy.init(context=ctx, domain_id=random_domain_id())
     yield ctx
     rclpy.try_shutdown(context=ctx)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import random
 import subprocess
 import sys
 import time
@@ -31,6 +30,7 @@ from mreseat_core.errors import ParameterError  # noqa: E402
 from tests._ros_harness import (  # noqa: E402
     ROOT,
     launch,
+    random_domain_id,
     ros_env,
     state_stream_ends_with_the_marker,
 )
@@ -196,7 +196,7 @@ def test_busy_loop_polls_the_node_between_events(monkeypatch: pytest.MonkeyPatch
 
     assert not rclpy.ok()  # spin_nodes runs on the default context, as the nodes' processes
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    rclpy.init(domain_id=random.SystemRandom().randint(1, 200))
+    rclpy.init(domain_id=random_domain_id())
 
     class Busy(GraphNode):
         def __init__(self) -> None:
