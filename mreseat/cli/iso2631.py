@@ -181,23 +181,19 @@ def _evaluate_streamed(args: argparse.Namespace) -> tuple[Iso2631Result, str, in
 
 def command_evaluate(args: argparse.Namespace) -> int:
     """Evaluate the selected record; ``--json``: {aw_m_s2, mtvv_m_s2, vdv_m_s175, ...}."""
-    if args.stream or _size_bytes(args.file) > STREAM_BYTES:
+    streamed = args.stream or _size_bytes(args.file) > STREAM_BYTES
+    if streamed:
         result, source, n = _evaluate_streamed(args)
-        if args.json:
-            print(strict_json(result.summary(), indent=2))
-            return 0
-        print(f"source        {source} ({n} samples at {result.fs_hz:g} Hz, "
-              f"{result.duration_s:g} s evaluated, streamed)")
-        _print_result(args, result)
-        return 0
-    signal = load_signal(args)
-    result = evaluate(signal.accel_m_per_s2, signal.fs_hz, args.weighting, tau_s=args.tau,
-                      running=args.running, discard_s=args.discard)
+    else:
+        signal = load_signal(args)
+        result = evaluate(signal.accel_m_per_s2, signal.fs_hz, args.weighting, tau_s=args.tau,
+                          running=args.running, discard_s=args.discard)
+        source, n = signal.source, signal.accel_m_per_s2.size
     if args.json:
         print(strict_json(result.summary(), indent=2))
         return 0
-    print(f"source        {signal.source} ({signal.accel_m_per_s2.size} samples at "
-          f"{signal.fs_hz:g} Hz, {result.duration_s:g} s evaluated)")
+    print(f"source        {source} ({n} samples at {result.fs_hz:g} Hz, "
+          f"{result.duration_s:g} s evaluated{', streamed' if streamed else ''})")
     _print_result(args, result)
     return 0
 
