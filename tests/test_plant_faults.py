@@ -38,6 +38,7 @@ from _ros_harness import (
     LineProcess,
     launch,
     ros_env,
+    silence_in,
     start,
     state_stream_ends_with_the_marker,
     stop,
@@ -45,6 +46,7 @@ from _ros_harness import (
 )
 
 from mreseat.bags import bag_info, iter_messages
+from mreseat.plant_loop.silence import SILENCE_PERIODS
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -308,14 +310,18 @@ def test_realtime_a_killed_coil_driver_is_an_error_within_periods_then_ends_the_
     statuses = plant_statuses(graph.bag)
     assert any(s[0] < killed for s in statuses), statuses  # recorded before the kill too
     # the first ERROR after the kill names the driver, within a few periods: 50 ticks without
-    # a current (50 ms) plus the delivery and the lateness of the ticks on this loaded VM
+    # a current (50 ms on time), published at the tick that made them 50, plus the delivery;
+    # ticks that the loaded VM delayed (the plant's own measure) add their lateness
     errors = [s for s in statuses if s[1] == ERROR and s[0] > killed]
     assert errors, statuses
     first_s, _, message, values = errors[0]
-    print(f"coil driver SIGKILL -> ERROR in /diagnostics after {first_s - killed:.3f} s; "
-          f"the plant exited {exit_after_s:.3f} s after the kill")
-    assert first_s - killed < 0.3, (first_s - killed, message)
     assert message.startswith("coil_driver silent: no message on /coil/current for "), message
+    silent_s, ticks, lateness_s = silence_in(message)
+    print(f"coil driver SIGKILL -> ERROR in /diagnostics after {first_s - killed:.3f} s "
+          f"({ticks} ticks in {silent_s:.3f} s: {lateness_s:.3f} s late); "
+          f"the plant exited {exit_after_s:.3f} s after the kill")
+    assert ticks == SILENCE_PERIODS, message  # detected at the 50th tick, not later
+    assert first_s - killed < 0.3 + lateness_s, (first_s - killed, message)
     assert values["level"] == "error"
     assert bag_info(graph.bag)["topics"]["/suspension/state"]["count"] > 2000
 

@@ -79,9 +79,10 @@ import pytest
 pytest.importorskip("rclpy")
 
 from _netns import NetnsPair, netns_pair, netns_unavailable, ns_list
-from _ros_harness import LineProcess, ros_env, wait_for
+from _ros_harness import LineProcess, ros_env, silence_in, wait_for
 
 from mreseat.bags import iter_messages
+from mreseat.plant_loop.silence import SILENCE_PERIODS
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -102,7 +103,8 @@ WAKE_UP_ALLOWANCE_S = 0.03
 driver's timer wake-up and the B recorder's reception of both messages."""
 REPORT_WITHIN_S = 0.3
 """The plant's ERROR after the last command crossed the link: 50 ticks (50 ms) without a
-current, plus late ticks under load (the same allowance as tests/test_plant_faults.py)."""
+current and the delivery (the same allowance as tests/test_plant_faults.py), plus the lateness
+of those 50 ticks that the plant measured itself (its ticks, not the wall clock, count)."""
 ERROR = 2
 LAG_SLEW_A_PER_S = 200.0
 """The lag model's slew limit (the driver's default ``slew_rate_a_per_s``), the rate of its
@@ -365,8 +367,10 @@ def test_link_down_between_plant_and_driver_trips_the_driver_to_0a_and_the_loop_
     summary: dict[str, Any] = json.loads(graph.summary_path.read_text())
     load = (f"plant: {summary.get('deadline_misses_per_10000')} deadline misses per 10000 "
             f"steps; load average {os.getloadavg()[0]:.1f}")
-    assert first_error_s - last_cmd_s < REPORT_WITHIN_S, (first_error_s - last_cmd_s, message,
-                                                          load)
+    _, ticks, lateness_s = silence_in(message)
+    assert ticks == SILENCE_PERIODS, message  # detected at the 50th tick, not later
+    assert first_error_s - last_cmd_s < REPORT_WITHIN_S + lateness_s, (
+        first_error_s - last_cmd_s, message, load)
     # Not asserted, reported: the controller (in A) stalls while the driver is unreachable
     # (its reliable command writer blocks in publish() once its history is full of samples
     # the driver never acknowledged), so the plant also reports the controller silent.
