@@ -108,17 +108,20 @@ def wait_for(predicate: Any, timeout_s: float) -> bool:
     return False
 
 
-def silence_in(message: str, rate_hz: float = 1000.0) -> tuple[float, int, float]:
-    """The plant's silence description ``"... for 1170.0 ms (50 ticks; last message ..."``
-    (``SilenceWatch.describe``) as ``(silent_s, ticks, tick_lateness_s)``: how long the run of
-    missed ticks lasted, how many ticks, and how much longer than ``ticks`` control periods
+def silence_in(message: str, node: str = "coil_driver",
+               rate_hz: float = 1000.0) -> tuple[float, int, float]:
+    """The plant's description of ``node``'s silence, ``"coil_driver silent: no message on
+    /coil/current for 1170.0 ms (50 ticks; last message ..."`` (``SilenceWatch.describe``;
+    a status joins several with ``"; "``) as ``(silent_s, ticks, tick_lateness_s)``: how long
+    the run of missed ticks lasted, how many ticks, and how much longer than ``ticks`` periods
     they took (0 when the plant's own ticks were on time; its stall under CPU load otherwise).
 
     The silence rule counts ticks, not wall time (``mreseat/plant_loop/silence.py``: "with late
     ticks it takes longer, never less"), so a wall-clock bound on the detection holds on top of
     the lateness the plant itself measured."""
-    found = re.search(r" for ([0-9.]+) ms \((\d+) ticks;", message)
-    assert found, f"no silence description in {message!r}"
+    found = re.search(rf"{re.escape(node)} silent: [^;]*? for ([0-9.]+) ms \((\d+) ticks;",
+                      message)
+    assert found, f"no silence of {node} described in {message!r}"
     silent_s, ticks = float(found.group(1)) / 1e3, int(found.group(2))
     return silent_s, ticks, max(0.0, silent_s - ticks / rate_hz)
 

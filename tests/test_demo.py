@@ -48,19 +48,5 @@ def test_demo_writes_figures_and_tells_its_story(  # type: ignore[no-untyped-def
     assert "1997 case 4" in html  # the full Table 3.5 is in the report
 
 
-
-@pytest.mark.ros
-def test_demo_graph_stage_records_and_matches_offline(
-    tmp_path, capsys: pytest.CaptureFixture[str]  # type: ignore[no-untyped-def]
-) -> None:
-    pytest.importorskip("rclpy")
-    assert main(["demo", "--only", "graph", "--duration", "1", "--bags", str(tmp_path),
-                 "--json"]) == 0
-    rows = json.loads(capsys.readouterr().out)
-    deviation = {r["case"]: r["ours"] for r in rows
-                 if r["quantity"] == "graph_vs_offline_head_max_abs_m_s2"}
-    assert len(deviation) == 3  # passive, skyhook, PSO-FNN
-    assert max(deviation.values()) < 1e-9  # lock-step graph == offline simulation
-    bags = sorted(p.name.split("_")[1] for p in tmp_path.iterdir()
-                  if (p / "metadata.yaml").is_file())
-    assert bags == ["passive", "psofnn", "skyhook"]
+# The graph stage (three lock-step runs, recorded, each equal to the offline simulation) is
+# tested by tests/test_demo_unchanged.py, which runs the whole demo once.

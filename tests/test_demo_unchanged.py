@@ -27,12 +27,21 @@ def _key(row: dict[str, object]) -> tuple[object, ...]:
 
 @pytest.mark.ros
 @pytest.mark.slow
-def test_demo_json_equals_the_tree_before_the_redesign() -> None:
+def test_demo_json_equals_the_tree_before_the_redesign(tmp_path: Path) -> None:
+    """The whole demo, graph stage included: also the test of that stage (its three lock-step
+    runs recorded, each equal to the offline simulation to 1e-12 m/s^2 below)."""
     pytest.importorskip("rclpy")
-    out = subprocess.run([sys.executable, "-m", "mreseat", "demo", "--json", "--no-figures"],
+    out = subprocess.run([sys.executable, "-m", "mreseat", "demo", "--json", "--no-figures",
+                          "--bags", str(tmp_path)],
                          env=ros_env(), cwd=ROOT, capture_output=True, text=True, timeout=300,
                          check=True).stdout
     rows = json.loads(out)
+    bags = sorted(p.name.split("_")[1] for p in tmp_path.iterdir()
+                  if (p / "metadata.yaml").is_file())
+    assert bags == ["passive", "psofnn", "skyhook"]  # each graph run recorded, in --bags
+    graph_rows = [r for r in rows if r["quantity"] == "graph_vs_offline_head_max_abs_m_s2"]
+    assert len(graph_rows) == 3, graph_rows  # passive, skyhook, PSO-FNN
+    assert all(r["ours"] < 1e-9 for r in graph_rows), graph_rows
     reference = json.loads(REFERENCE.read_text())
     assert [_key(r) for r in rows] == [_key(r) for r in reference]
     differences = []

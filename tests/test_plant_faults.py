@@ -136,6 +136,7 @@ ERROR = 2
 
 
 # ---------------------------------------------------------------------------- lock-step
+@pytest.mark.lockstep
 def test_lockstep_a_killed_coil_driver_ends_the_run_naming_it_and_the_step(
         tmp_path: Path) -> None:
     graph = Graph(tmp_path, "lockstep", record=False, plant_params=("command_timeout_s:=2.0",))
@@ -243,6 +244,7 @@ def test_lockstep_a_stopped_controller_ends_the_launch_naming_it(tmp_path: Path)
         in err
 
 
+@pytest.mark.lockstep
 def test_lockstep_a_lost_reply_ends_the_run_at_its_step(tmp_path: Path) -> None:
     """A driver (the stand-in, through hil.launch.yaml) that never answers its 50th setpoint:
     the run ends there, naming the driver and step 49; nothing is stepped on a held current

@@ -88,6 +88,7 @@ def skyhook_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     return {"bag": out / "run", "summary": json.loads(summary_path.read_text()), "err": err}
 
 
+@pytest.mark.lockstep
 @pytest.mark.parametrize("controller", ["skyhook", "psofnn", "passive"])
 def test_lockstep_graph_reproduces_offline(controller: str, skyhook_run: dict[str, Any],
                                            tmp_path: Path) -> None:
@@ -137,6 +138,7 @@ def test_lockstep_graph_reproduces_offline(controller: str, skyhook_run: dict[st
     assert np.all(rec.measured_current_a[N:] == 0.0)  # the coil ends on 0 A
 
 
+@pytest.mark.lockstep
 def test_the_plotjuggler_layout_plots_diagnostics_the_bag_holds(
         skyhook_run: dict[str, Any]) -> None:
     """Every /diagnostics series of layouts/mreseat.plotjuggler.xml is one PlotJuggler
@@ -159,6 +161,7 @@ def test_the_plotjuggler_layout_plots_diagnostics_the_bag_holds(
         assert all(math.isfinite(float(v)) for v in series[curve]), curve
 
 
+@pytest.mark.lockstep
 def test_recorded_bag_replays_floor_exactly(skyhook_run: dict[str, Any], tmp_path: Path) -> None:
     original = skyhook_run["bag"]
     result, err = launch("replay.launch.yaml", {
@@ -178,6 +181,7 @@ def test_recorded_bag_replays_floor_exactly(skyhook_run: dict[str, Any], tmp_pat
     _assert_fail_safe_tail(second.command_current_a, n)
 
 
+@pytest.mark.lockstep
 def test_replay_of_a_foreign_sqlite3_imu_bag(tmp_path: Path) -> None:
     """A floor IMU bag written by rosbags (sqlite3 storage, sensor_msgs/Imu, 500 Hz)."""
     from rosbags.rosbag2 import StoragePlugin, Writer
@@ -215,6 +219,7 @@ def test_replay_of_a_foreign_sqlite3_imu_bag(tmp_path: Path) -> None:
     _assert_matches_offline(rec, _offline("skyhook", expected))
 
 
+@pytest.mark.lockstep
 def test_standin_real_coil_driver_closes_the_loop(tmp_path: Path) -> None:
     """hil.launch.yaml without the simulated driver; a separate script is the driver."""
     env = ros_env()
@@ -278,6 +283,7 @@ def test_realtime_mode_keeps_simulated_time_on_the_wall_clock(tmp_path: Path) ->
     assert summary["late_commands"] == 0  # a lock-step-only counter
 
 
+@pytest.mark.lockstep
 def test_run_default_graph_returns_the_recorded_bag(tmp_path: Path) -> None:
     """The entry point of ``mreseat demo``: run, return the bag, read it back."""
     from mreseat.launcher.demo import read_demo_bag, run_default_graph
