@@ -13,7 +13,7 @@ steps, the bag holds every state and every controller command (``bag info``: not
 or missing), and the flood itself is recorded as far as the stranger's own writer (reliable,
 KEEP_LAST 100) delivered it. Whether the plant keeps
 its deadlines depends on the CPU left beside a flooder that takes a core: measured, not
-asserted here (README, "Safety and failure behaviour").
+asserted here (docs/safety.md).
 """
 
 from __future__ import annotations

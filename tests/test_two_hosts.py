@@ -9,7 +9,7 @@ lag coil with its 200 A/s ramp to 0 A) and a second recorder of what B sees
 (``coil/current_cmd`` as the driver receives it, ``coil/current`` as it publishes it,
 ``/diagnostics``; log time = reception wall time). The coil driver runs SCHED_FIFO 60 and
 B's recorder, the test's clock for it, SCHED_FIFO 50 (``scheduling:=realtime`` runs the
-loop's nodes at 50; README, "Safety and failure behaviour": at the ordinary priority the
+loop's nodes at 50; docs/safety.md: at the ordinary priority the
 driver's watchdog misses its time under load): at the ordinary priority on this loaded
 VM the driver once tripped 102 ms after its last command (its process not scheduled) and
 the recorders received in bursts, up to 0.2 s late. The plant, the controller and A's
