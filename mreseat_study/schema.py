@@ -87,8 +87,9 @@ PARAMETERS: dict[str, Parameter] = {
     "occupant_file": Parameter("file", None, "occupant YAML (HumanParameters); default "
                                "Table 2.1"),
     "occupant_mass_kg": Parameter("float", None, "total mass of the 4-DOF occupant model [kg]; "
-                                  "the occupant's masses, stiffnesses and dampings scaled by "
-                                  "mass / its own mass (docs/studies.md)", 10.0, 300.0),
+                                  "the occupant's four masses scaled by mass / its own mass, "
+                                  "stiffness and damping kept (HumanParameters.scaled_to_mass)",
+                                  10.0, 300.0),
     "isolator_file": Parameter("file", None, "isolator YAML (mreseat-isolator); default the "
                                "packaged thesis design"),
     "parallel_stiffness_n_per_m": Parameter("float", None, "k_s1 [N/m] (Table 4.4)", 0.0, 1e7),
