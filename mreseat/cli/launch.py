@@ -7,7 +7,14 @@ recorder last (:mod:`mreseat.launcher.run`). A bare file name is looked up in th
 ``mreseat`` package's ``launch/`` directory (``mreseat launch demo.launch.yaml``).
 
 ``--json`` prints one JSON document on standard output (the nodes' own output goes to
-standard error), strict JSON: a value that is not a finite number is ``null``.
+standard error), strict JSON: a value that is not a finite number is ``null``; its
+``progress`` is the plant's last progress document (``state``, ``step``, ``steps``,
+``sim_time_s``, ``wall_s``).
+
+**Progress**: on a terminal, a run that steps for more than 2 s shows a bar on stderr with
+the steps, the simulated time, the speed and the time left (the steps left over the step
+rate the plant measured over its last 5 s; :mod:`mreseat.launcher.progress`); silent under
+``--json`` and when stderr is not a terminal.
 
 **Closed to strangers by default**: the graph discovers only this host
 (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, :mod:`mreseat.runtime.discovery`) unless
@@ -22,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import sys
 from typing import Any
 
@@ -59,7 +67,7 @@ def command(args: argparse.Namespace) -> int:
         return 0
     result = run_launch(
         description, single_process=args.single_process, timeout_s=args.timeout_s,
-        stdout_to_stderr=args.json,
+        stdout_to_stderr=args.json, progress=False if args.json else None,
     )
     summary: dict[str, Any] = {
         "launch_file": str(path),
@@ -75,6 +83,7 @@ def command(args: argparse.Namespace) -> int:
         "cpu_s": dict(result.cpu_s),
         "cpu_samples": [[t, dict(c)] for t, c in result.cpu_samples],
         "paths": dict(result.paths),
+        "progress": dataclasses.asdict(result.progress) if result.progress else None,
     }
     # after a SIGHUP the terminal may be gone: the exit code must still come through
     with contextlib.suppress(OSError, ValueError):

@@ -2,9 +2,9 @@
 
 :mod:`.description` parses the launch file (no ROS import); :mod:`.run` starts the nodes as
 processes or in one process (:mod:`.processes`: the child processes, started, measured and
-stopped in stages; :mod:`.progress`: the plant's progress on stderr); :mod:`.lifecycle_plan` (no ROS import) and
-:mod:`.lifecycle_client` drive the managed nodes' transitions; :mod:`.demo` runs the default
-graph for ``mreseat demo``.
+stopped in stages; :mod:`.progress`: the plant's progress and time left on stderr);
+:mod:`.lifecycle_plan` (no ROS import) and :mod:`.lifecycle_client` drive the managed
+nodes' transitions; :mod:`.demo` runs the default graph for ``mreseat demo``.
 """
 
 from mreseat.launcher.description import (

@@ -55,6 +55,7 @@ their own processes, started before the nodes and stopped after them.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import importlib
 import os
 import resource
@@ -85,6 +86,8 @@ from mreseat.launcher.processes import exit_text as _exit_text
 from mreseat.launcher.processes import interrupt as _interrupt
 from mreseat.launcher.processes import popen as _popen
 from mreseat.launcher.processes import stop_processes as _stop_processes
+from mreseat.launcher.progress import ProgressBar, ProgressMonitor, with_progress_file
+from mreseat.plant_loop.progress import RunProgress
 from mreseat.runtime.path_report import (
     PATH_REPORT_DIR_ENV,
     merge_paths,
@@ -168,6 +171,9 @@ class LaunchResult:
     lifecycle_note: str = ""
     """The nodes whose deactivate was refused or not answered in time, signalled at once
     ('' if none)."""
+    progress: RunProgress | None = None
+    """The plant's last progress document (:mod:`mreseat.launcher.progress`): how far the
+    run got; None without a plant (or when it wrote none)."""
 
 
 def _module(action: NodeAction) -> str:
@@ -238,6 +244,7 @@ def run_launch(
     timeout_s: float | None = None,
     sigterm_timeout_s: float = 5.0,
     stdout_to_stderr: bool = False,
+    progress: bool | None = None,
 ) -> LaunchResult:
     """Start everything in ``description``; return when it is finished or stopped.
 
@@ -255,6 +262,11 @@ def run_launch(
     stdout_to_stderr : bool
         The nodes' standard output goes to this process's standard error (``--json``: the
         launcher's standard output holds the summary alone).
+    progress : bool or None
+        The plant's progress bar with the time left on stderr
+        (:mod:`mreseat.launcher.progress`): None = when stderr is a terminal, False = never
+        (``--json``). The plant writes its progress file either way
+        (:attr:`LaunchResult.progress`).
     """
     # Child nodes inherit both; see mreseat.runtime.spin.prefer_synchronous_publishing
     # and mreseat.runtime.timer_slack.
@@ -269,13 +281,22 @@ def run_launch(
     _Stop.wakeup = receive
     try:
         with tempfile.TemporaryDirectory(prefix="mreseat_launch_") as tmp:
-            if single_process:
-                with contextlib.ExitStack() as stack:
-                    if stdout_to_stderr:
-                        stack.enter_context(contextlib.redirect_stdout(sys.stderr))
-                    return _run_single(description, Path(tmp), timeout_s, sigterm_timeout_s)
-            return _run_multi(description, Path(tmp), timeout_s, sigterm_timeout_s,
-                              stdout_to_stderr)
+            description, progress_path = with_progress_file(description, Path(tmp))
+            monitor = (ProgressMonitor(progress_path, ProgressBar(progress))
+                       if progress_path is not None else None)
+            try:
+                if single_process:
+                    with contextlib.ExitStack() as stack:
+                        if stdout_to_stderr:
+                            stack.enter_context(contextlib.redirect_stdout(sys.stderr))
+                        result = _run_single(description, Path(tmp), timeout_s,
+                                             sigterm_timeout_s, monitor)
+                else:
+                    result = _run_multi(description, Path(tmp), timeout_s, sigterm_timeout_s,
+                                        stdout_to_stderr, monitor)
+            finally:
+                last = monitor.finish() if monitor is not None else None
+            return dataclasses.replace(result, progress=last)
     finally:
         signal.set_wakeup_fd(old_wakeup)
         _Stop.wakeup = None
@@ -310,7 +331,7 @@ def _managed(action: NodeAction | ExecutableAction) -> bool:
 
 def _run_multi(
     description: LaunchDescription, tmp: Path, timeout_s: float | None, grace_s: float,
-    stdout_to_stderr: bool,
+    stdout_to_stderr: bool, monitor: ProgressMonitor | None = None,
 ) -> LaunchResult:
     procs: dict[str, subprocess.Popen[bytes]] = {}
     shutdown_on: set[str] = set()
@@ -344,6 +365,8 @@ def _run_multi(
             order = names.index(action.executable) if isinstance(action, NodeAction) and (
                 action.executable in names) else 0
             stages[stage].append((order, key))
+        if monitor is not None:  # after every fork, as the threads below
+            monitor.start()
         if managed:  # after every fork: rclpy's threads start here
             from mreseat.launcher.lifecycle_client import LifecycleDriver
 
@@ -415,7 +438,8 @@ def _run_multi(
 
 
 def _run_single(
-    description: LaunchDescription, tmp: Path, timeout_s: float | None, grace_s: float
+    description: LaunchDescription, tmp: Path, timeout_s: float | None, grace_s: float,
+    monitor: ProgressMonitor | None = None,
 ) -> LaunchResult:
     import rclpy
     from rclpy.signals import SignalHandlerOptions
@@ -440,6 +464,8 @@ def _run_single(
                 procs[action.name] = _popen(action.cmd, action.output)
             elif _own_process(action):
                 procs[action.name] = _popen(_start_command(action, tmp), action.output)
+        if monitor is not None:  # after the forks above
+            monitor.start()
         rclpy.init(args=["mreseat_launch"], signal_handler_options=SignalHandlerOptions.NO)
         context_ok = True
         for action in description.actions:

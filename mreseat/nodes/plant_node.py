@@ -81,6 +81,7 @@ from trajectory_msgs.msg import JointTrajectory
 from mreseat.nodes.plant_parameters import PlantNodeParameters, build_stepper
 from mreseat.plant_loop.current_limit import DeclaredLimit, merge_status
 from mreseat.plant_loop.loop import PlantLoop
+from mreseat.plant_loop.progress import PROGRESS_PERIOD_S, write_progress
 from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters
 from mreseat.runtime.spin import run_node
@@ -174,6 +175,8 @@ class PlantNode(ManagedGraphNode):
     _stepping = False
     """True while active: the run starts and steps (floor samples are buffered meanwhile)."""
     _pacing_thread: threading.Thread | None = None
+    _progress_path: Path | None = None
+    """Where the progress document goes (``progress_path``; None: off or written last)."""
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("plant", **kwargs)  # autostart: configure + activate
@@ -237,6 +240,12 @@ class PlantNode(ManagedGraphNode):
         # Callbacks and the pacing thread share the loop's state.
         self._lock = threading.RLock()
         self.start_diagnostics(p.diagnostics_period_s)
+        self._progress_lock = threading.Lock()
+        self._progress_path = Path(p.progress_path) if p.progress_path else None
+        if self._progress_path is not None:  # off the loop's path, like the diagnostics
+            self._write_progress()
+            self.create_timer(PROGRESS_PERIOD_S, lambda: self.defer(self._write_progress),
+                              clock=self._wall)
 
     def activate_node(self) -> None:
         """Start the run once the graph is connected; a run that was stopped by a deactivate
@@ -429,6 +438,29 @@ class PlantNode(ManagedGraphNode):
             seat_pub.publish(accel_to_cdr(stamp_ns, seat_frame, outputs.seat_accel_m_per_s2))
             head_pub.publish(accel_to_cdr(stamp_ns, head_frame, outputs.head_accel_m_per_s2))
 
+    def _write_progress(self) -> None:
+        """Rewrite the progress file (:mod:`mreseat.plant_loop.progress`); after the run's
+        last document, and after a failed write (said once), nothing. The timer (executor)
+        and the end of the run (maybe the pacing thread) never write at once, and a
+        snapshot taken before the last document is not written after it; the loop's lock is
+        not held while writing."""
+        if self._progress_path is None:
+            return
+        with self._lock:
+            progress = self.loop.progress()
+        with self._progress_lock:
+            path = self._progress_path
+            if path is None:
+                return
+            if progress.state not in ("waiting", "running"):
+                self._progress_path = None  # the last document
+            try:
+                write_progress(path, progress)
+            except OSError as err:
+                self._progress_path = None
+                self.get_logger().warning(
+                    f"cannot write the progress file {str(path)!r}: {err}")
+
     # ------------------------------------------------------------------ ending
     def _on_finish(self, error: str) -> None:
         if self._tick_timer is not None:
@@ -448,6 +480,7 @@ class PlantNode(ManagedGraphNode):
             path = Path(self.params.summary_path)
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(strict_json(self.summary(), indent=2))
+        self._write_progress()
         self.done.set_result(not error)
 
     def close(self) -> None:

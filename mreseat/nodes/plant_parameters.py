@@ -112,6 +112,9 @@ class PlantNodeParameters:
     publish_sensor_topics: bool = param(True, "Publish floor/seat/head accel every step")
     wait_for_recorder: bool = param(False, "Start only when a recorder subscribes")
     summary_path: str = param("", "Write a JSON run summary (counters, latencies) here at the end")
+    progress_path: str = param(
+        "", "Rewrite a JSON {state, step, steps, sim_time_s, wall_s} here 4 times a second"
+        " (the launcher's progress bar; '' = off)")
     diagnostics_period_s: float = param(
         1.0, "Wall-clock period of /diagnostics [s] (0 = off)", low=0.0, high=60.0
     )

@@ -52,6 +52,7 @@ import numpy as np
 from mreseat.plant_loop.floor_buffer import FloorBuffer
 from mreseat.plant_loop.health import plant_status
 from mreseat.plant_loop.pacer import Pacer
+from mreseat.plant_loop.progress import RunProgress
 from mreseat.plant_loop.reply_pairing import ReplyPairing
 from mreseat.plant_loop.silence import SilenceWatch
 from mreseat.plant_loop.stats import percentiles
@@ -457,6 +458,21 @@ class PlantLoop:
             stats["step_lateness_p99_s"] = float(np.percentile(late, 99))
             stats["step_lateness_max_s"] = float(late.max())
         return stats
+
+    def progress(self) -> RunProgress:
+        """How far the run is (:mod:`mreseat.plant_loop.progress`): the steps taken of
+        ``duration_s * rate_hz`` (or of the floor record, once its end marker came), the
+        simulated time and the wall time since the start."""
+        if not self.finished:
+            state = "running" if self.started else "waiting"
+        else:
+            state = "failed" if self.error else "stopped" if self.stop_reason else "finished"
+        steps = self.max_steps
+        end = self.floor.end_index
+        if end is not None:
+            steps = end if steps is None else min(steps, end)
+        wall_s = self._clock() - self.pacer.t0_s if self.started else 0.0
+        return RunProgress(state, self.steps, steps, self.steps / self.rate_hz, wall_s)
 
     def summary(self, *, bad_messages: int = 0,
                 last: int | None = None) -> dict[str, float | int | str]:

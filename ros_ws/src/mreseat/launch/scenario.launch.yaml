@@ -73,6 +73,7 @@ launch:
     - from: $(var config)/plant.yaml
     - from: $(var config)/scheduling_$(var scheduling).yaml
     - {name: rate_hz, value: $(var rate_hz)}
+    - {name: duration_s, value: $(var duration_s)}  # the run's length: its progress and ETA
     - {name: time_mode, value: $(var time_mode)}
     - {name: realtime_pacing, value: $(var realtime_pacing)}
     - {name: wait_for_recorder, value: $(var record)}
