@@ -26,6 +26,7 @@ progress` (``"progress"`` in ``mreseat launch --json``).
 from __future__ import annotations
 
 import dataclasses
+import os
 import sys
 import threading
 from collections import deque
@@ -35,8 +36,13 @@ from typing import IO, Any
 from mreseat.launcher.description import PACKAGE_NAME, LaunchDescription, NodeAction
 from mreseat.plant_loop.progress import PROGRESS_PERIOD_S, RunProgress, read_progress
 
-__all__ = ["PROGRESS_FILE", "RATE_WINDOW_S", "SHOW_AFTER_S", "ProgressBar", "ProgressMonitor",
-           "StepRate", "format_eta", "with_progress_file"]
+__all__ = ["NO_PROGRESS_ENV", "PROGRESS_FILE", "RATE_WINDOW_S", "SHOW_AFTER_S", "ProgressBar",
+           "ProgressMonitor", "StepRate", "format_eta", "with_progress_file"]
+
+NO_PROGRESS_ENV = "MRESEAT_LAUNCH_NO_PROGRESS"
+"""Set (non-empty) in the launcher's environment: give the plant no progress file (no bar,
+``"progress": null``; the side-by-side benchmark, bench/bench_progress.py, and an escape
+hatch)."""
 
 PROGRESS_FILE = "plant_progress.json"
 """The progress file's name in the launcher's temporary directory."""
@@ -136,13 +142,17 @@ class ProgressBar:
         tqdm's ``delay``: nothing is drawn before the bar is this old [s].
     rate : StepRate, optional
         The ETA's rate estimate (default a new :class:`StepRate`).
+    redraw_s : float
+        tqdm's ``mininterval``: at most one redraw per this many seconds.
     """
 
     def __init__(self, enabled: bool | None = None, file: IO[str] | None = None, *,
-                 show_after_s: float = SHOW_AFTER_S, rate: StepRate | None = None) -> None:
+                 show_after_s: float = SHOW_AFTER_S, rate: StepRate | None = None,
+                 redraw_s: float = 0.1) -> None:
         self.enabled = enabled
         self.file = file if file is not None else sys.stderr
         self.show_after_s = show_after_s
+        self.redraw_s = redraw_s
         self.rate = rate if rate is not None else StepRate()
         self._bar: Any = None  # a tqdm, made at the first running document
         self._closed = False
@@ -173,7 +183,8 @@ class ProgressBar:
             bar = self._bar = tqdm(
                 total=progress.steps, desc="graph run", file=self.file, leave=False,
                 disable=None if self.enabled is None else not self.enabled,
-                delay=self.show_after_s, mininterval=0.1, bar_format=_bar_format(progress.steps))
+                delay=self.show_after_s, mininterval=self.redraw_s,
+                bar_format=_bar_format(progress.steps))
         elif progress.steps is not None and bar.total != progress.steps:
             bar.total = progress.steps  # the floor record's end became known
             bar.bar_format = _bar_format(progress.steps)
@@ -257,8 +268,11 @@ def with_progress_file(description: LaunchDescription,
     A ``progress_path`` set in one of the plant's inline parameter blocks is kept (and is
     the path returned); otherwise ``tmp / PROGRESS_FILE`` is added as the plant's first
     parameter block (a parameter file of the launch file setting ``progress_path`` then
-    wins, and the launcher reads no progress). No plant: unchanged, None.
+    wins, and the launcher reads no progress). No plant, or :data:`NO_PROGRESS_ENV` set:
+    unchanged, None.
     """
+    if os.environ.get(NO_PROGRESS_ENV):
+        return description, None
     actions = list(description.actions)
     for index, action in enumerate(actions):
         if not _plant(action):

@@ -38,6 +38,8 @@ PROGRESS_PERIOD_S = 0.25
 
 PROGRESS_STATES = ("waiting", "running", "finished", "stopped", "failed")
 
+_KEYS = ("state", "step", "steps", "sim_time_s", "wall_s")
+
 
 @dataclass(frozen=True, slots=True)
 class RunProgress:
@@ -75,15 +77,14 @@ class RunProgress:
         if not isinstance(data, dict):
             msg = f"progress document is a {type(data).__name__}; expected a JSON object"
             raise ValueError(msg)
-        try:
-            steps = data["steps"]
-            return cls(str(data["state"]), int(data["step"]),
-                       None if steps is None else int(steps),
-                       float(data["sim_time_s"]), float(data["wall_s"]))
-        except KeyError as err:
-            msg = (f"progress document lacks {err.args[0]!r}; expected the keys state, step, "
-                   "steps, sim_time_s, wall_s")
-            raise ValueError(msg) from None
+        missing = [key for key in _KEYS if key not in data]
+        if missing:
+            msg = (f"progress document lacks {', '.join(map(repr, missing))}; expected the "
+                   f"keys {', '.join(_KEYS)}")
+            raise ValueError(msg)
+        steps = data["steps"]
+        return cls(str(data["state"]), int(data["step"]), None if steps is None else int(steps),
+                   float(data["sim_time_s"]), float(data["wall_s"]))
 
 
 def write_progress(path: Path, progress: RunProgress) -> None:
