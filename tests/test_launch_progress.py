@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -28,7 +30,13 @@ from mreseat.launcher.progress import (
     format_eta,
     with_progress_file,
 )
-from mreseat.plant_loop.progress import RunProgress, read_progress, write_progress
+from mreseat.plant_loop.progress import (
+    RECORD_BYTES,
+    ProgressWriter,
+    RunProgress,
+    read_progress,
+    write_progress,
+)
 
 
 class Terminal(io.StringIO):
@@ -39,19 +47,85 @@ class Terminal(io.StringIO):
 
 
 # ------------------------------------------------------------------ the document
-def test_a_document_round_trips_and_is_replaced_whole(tmp_path: Path) -> None:
+def test_a_document_round_trips_as_one_fixed_width_record(tmp_path: Path) -> None:
     path = tmp_path / "p.json"
     assert read_progress(path) is None  # none yet
+    writer = ProgressWriter(path)
+    assert read_progress(path) is None  # created, nothing written yet
     first = RunProgress("running", 250, 1000, 0.25, 0.05)
-    write_progress(path, first)
+    writer.write(first)
     assert read_progress(path) == first
     assert json.loads(path.read_text()) == {"state": "running", "step": 250, "steps": 1000,
                                             "sim_time_s": 0.25, "wall_s": 0.05}
-    write_progress(path, RunProgress("finished", 1000, 1000, 1.0, 0.2))
-    assert read_progress(path) == RunProgress("finished", 1000, 1000, 1.0, 0.2)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json"]  # no .part left
+    longest = RunProgress("finished", 8_640_000_000, 8_640_000_000, 86_399.999_999_9,
+                          1e7 / 3)
+    writer.write(longest)  # rewritten in place: no stale tail of the longer document
+    assert path.stat().st_size == RECORD_BYTES
+    assert read_progress(path) == RunProgress("finished", 8_640_000_000, 8_640_000_000,
+                                              86_400.0, 3_333_333.333333)
+    writer.write(RunProgress("finished", 1, 1, 0.001, 0.5))
+    assert read_progress(path) == RunProgress("finished", 1, 1, 0.001, 0.5)
+    writer.close()
+    writer.write(first)  # closed: a no-op
+    assert read_progress(path) == RunProgress("finished", 1, 1, 0.001, 0.5)
     assert first.fraction == 0.25
     assert RunProgress("running", 3, None, 0.003, 0.1).fraction is None
+
+
+def test_a_reader_never_sees_a_mix_of_two_documents(tmp_path: Path) -> None:
+    """A writer thread rewrites the record as fast as it can while this thread reads: every
+    document read is one that was written (its fields agree), never half of each."""
+    path = tmp_path / "p.json"
+    writer = ProgressWriter(path)
+    writer.write(RunProgress("running", 0, None, 0.0, 0.0))
+    stop = threading.Event()
+
+    def write() -> None:
+        k = 0
+        while not stop.is_set():
+            k = (k * 7919 + 104_729) % 1_000_003  # digits change all over the record
+            writer.write(RunProgress("running", k, None, k / 1000, k / 100))
+
+    thread = threading.Thread(target=write)
+    thread.start()
+    reads = []
+    try:
+        deadline = time.monotonic() + 0.3
+        while time.monotonic() < deadline:
+            reads.append(read_progress(path))
+    finally:
+        stop.set()
+        thread.join()
+        writer.close()
+    documents = [r for r in reads if r is not None]
+    assert len(documents) > len(reads) / 2  # mostly read whole
+    for doc in documents:
+        assert (doc.sim_time_s, doc.wall_s) == (doc.step / 1000, doc.step / 100), doc
+
+
+def test_a_read_that_overlapped_a_write_is_dropped(tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    """Two reads that disagree (the record changed in between) give None, not either one;
+    on Linux a single read of the record was never torn here (0 of 25 374 under the writer
+    above), the second read guards where the kernel does not promise it."""
+    import mreseat.plant_loop.progress as progress_module
+
+    path = tmp_path / "p.json"
+    write_progress(path, RunProgress("running", 5, 10, 0.005, 0.05))
+    real_pread = os.pread
+    calls = []
+
+    def pread_then_write(fd: int, n: int, offset: int) -> bytes:
+        data = real_pread(fd, n, offset)
+        calls.append(data)
+        if len(calls) == 1:  # a write lands between the two reads
+            write_progress(path, RunProgress("running", 6, 10, 0.006, 0.06))
+        return data
+
+    monkeypatch.setattr(progress_module.os, "pread", pread_then_write)
+    assert read_progress(path) is None
+    assert len(calls) == 2
+    assert read_progress(path) == RunProgress("running", 6, 10, 0.006, 0.06)  # next poll
 
 
 def test_a_malformed_document_reads_as_none_and_names_what_is_wrong(tmp_path: Path) -> None:

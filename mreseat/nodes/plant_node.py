@@ -81,7 +81,7 @@ from trajectory_msgs.msg import JointTrajectory
 from mreseat.nodes.plant_parameters import PlantNodeParameters, build_stepper
 from mreseat.plant_loop.current_limit import DeclaredLimit, merge_status
 from mreseat.plant_loop.loop import PlantLoop
-from mreseat.plant_loop.progress import PROGRESS_PERIOD_S, write_progress
+from mreseat.plant_loop.progress import PROGRESS_PERIOD_S, ProgressWriter
 from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters
 from mreseat.runtime.spin import run_node
@@ -175,8 +175,8 @@ class PlantNode(ManagedGraphNode):
     _stepping = False
     """True while active: the run starts and steps (floor samples are buffered meanwhile)."""
     _pacing_thread: threading.Thread | None = None
-    _progress_path: Path | None = None
-    """Where the progress document goes (``progress_path``; None: off or written last)."""
+    _progress: ProgressWriter | None = None
+    """The progress file (``progress_path``; None: off, or its last document written)."""
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("plant", **kwargs)  # autostart: configure + activate
@@ -241,11 +241,16 @@ class PlantNode(ManagedGraphNode):
         self._lock = threading.RLock()
         self.start_diagnostics(p.diagnostics_period_s)
         self._progress_lock = threading.Lock()
-        self._progress_path = Path(p.progress_path) if p.progress_path else None
-        if self._progress_path is not None:  # off the loop's path, like the diagnostics
-            self._write_progress()
-            self.create_timer(PROGRESS_PERIOD_S, lambda: self.defer(self._write_progress),
-                              clock=self._wall)
+        if p.progress_path:  # a timer off the loop's path, like the diagnostics
+            try:
+                self._progress = ProgressWriter(Path(p.progress_path))
+            except OSError as err:
+                self.get_logger().warning(
+                    f"cannot write the progress file {p.progress_path!r}: {err}")
+            else:
+                self._write_progress()
+                self.create_timer(PROGRESS_PERIOD_S, lambda: self.defer(self._write_progress),
+                                  clock=self._wall)
 
     def activate_node(self) -> None:
         """Start the run once the graph is connected; a run that was stopped by a deactivate
@@ -444,22 +449,24 @@ class PlantNode(ManagedGraphNode):
         and the end of the run (maybe the pacing thread) never write at once, and a
         snapshot taken before the last document is not written after it; the loop's lock is
         not held while writing."""
-        if self._progress_path is None:
+        if self._progress is None:
             return
         with self._lock:
             progress = self.loop.progress()
         with self._progress_lock:
-            path = self._progress_path
-            if path is None:
+            writer = self._progress
+            if writer is None:
                 return
-            if progress.state not in ("waiting", "running"):
-                self._progress_path = None  # the last document
+            last = progress.state not in ("waiting", "running")
             try:
-                write_progress(path, progress)
-            except OSError as err:
-                self._progress_path = None
+                writer.write(progress)
+            except (OSError, ValueError) as err:
+                last = True
                 self.get_logger().warning(
-                    f"cannot write the progress file {str(path)!r}: {err}")
+                    f"cannot write the progress file {str(writer.path)!r}: {err}")
+            if last:
+                self._progress = None
+                writer.close()
 
     # ------------------------------------------------------------------ ending
     def _on_finish(self, error: str) -> None:

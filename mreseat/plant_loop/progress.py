@@ -13,8 +13,13 @@ the steps of the whole run (``duration_s * rate_hz``, or the floor record's leng
 end marker came; ``null`` while unknown); ``sim_time_s`` the simulated time stepped;
 ``wall_s`` the plant's own wall time since the run started (its monotonic clock), so a
 reader gets the step rate from the file alone, whatever its own clock and however late it
-reads. Each write goes to a ``.part`` file renamed over the old one (``os.replace``,
-atomic on POSIX): a reader never sees half a document.
+reads. The document is a fixed-width record (:data:`RECORD_BYTES`, padded with spaces)
+rewritten in place by one ``pwrite`` at offset 0 (:class:`ProgressWriter`): no truncation,
+no rename, so a write costs the plant a few microseconds (bench/bench_progress.py: about
+15 us of CPU on the development VM, against 250 us for the write-and-rename pattern, whose
+open, truncate and rename are filesystem metadata work). A read that overlaps a write could
+see part of each, so :func:`read_progress` reads the record twice and takes it only when both
+reads agree (the write takes about a microsecond: the next read sees it whole).
 
 Why a file and not the plant's log lines on stderr: it works the same whether the plant is a
 process of its own or one of the nodes of a single-process launch, it leaves the nodes'
@@ -30,11 +35,14 @@ import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-__all__ = ["PROGRESS_PERIOD_S", "PROGRESS_STATES", "RunProgress", "read_progress",
-           "write_progress"]
+__all__ = ["PROGRESS_PERIOD_S", "PROGRESS_STATES", "RECORD_BYTES", "ProgressWriter",
+           "RunProgress", "read_progress", "write_progress"]
 
 PROGRESS_PERIOD_S = 0.25
 """The plant rewrites its progress file at most this often [s of wall time]."""
+
+RECORD_BYTES = 192
+"""The record's width [bytes], newline included (the longest document is about 130)."""
 
 PROGRESS_STATES = ("waiting", "running", "finished", "stopped", "failed")
 
@@ -68,7 +76,11 @@ class RunProgress:
         return 1.0 if self.steps == 0 else min(1.0, self.step / self.steps)
 
     def to_json(self) -> str:
-        return json.dumps(asdict(self), allow_nan=False)
+        """One line of JSON, the times to the microsecond."""
+        fields = asdict(self)
+        fields["sim_time_s"] = round(self.sim_time_s, 6)
+        fields["wall_s"] = round(self.wall_s, 6)
+        return json.dumps(fields, allow_nan=False)
 
     @classmethod
     def from_json(cls, text: str) -> RunProgress:
@@ -87,19 +99,56 @@ class RunProgress:
                    float(data["sim_time_s"]), float(data["wall_s"]))
 
 
-def write_progress(path: Path, progress: RunProgress) -> None:
-    """Replace ``path`` with ``progress`` atomically (a ``.part`` file renamed over it).
+class ProgressWriter:
+    """The plant's side: the file opened once, each document written in place.
 
-    OSError propagates (the caller decides whether a progress file may fail a run; the plant
-    node says it once and goes on).
+    Parameters
+    ----------
+    path : Path
+        Created (or emptied) now; its directory must exist. OSError propagates (the plant
+        node says it once and goes on without a progress file).
     """
-    partial = path.with_name(path.name + ".part")
-    partial.write_text(progress.to_json())
-    os.replace(partial, path)
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self._fd: int | None = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC
+                                       | os.O_CLOEXEC, 0o644)
+
+    def write(self, progress: RunProgress) -> None:
+        """Rewrite the record (one ``pwrite``); a no-op once closed."""
+        if self._fd is None:
+            return
+        data = progress.to_json().encode()
+        if len(data) >= RECORD_BYTES:  # cannot happen with the fields' ranges
+            msg = f"progress document of {len(data)} bytes; expected < {RECORD_BYTES}"
+            raise ValueError(msg)
+        os.pwrite(self._fd, data.ljust(RECORD_BYTES - 1) + b"\n", 0)
+
+    def close(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+
+def write_progress(path: Path, progress: RunProgress) -> None:
+    """Write one document to ``path`` (opened, written, closed; for tests and tools)."""
+    writer = ProgressWriter(path)
+    try:
+        writer.write(progress)
+    finally:
+        writer.close()
 
 
 def read_progress(path: Path) -> RunProgress | None:
-    """The latest document at ``path``; None when there is none (yet) or it is malformed."""
+    """The latest document at ``path``; None when there is none (yet), it is malformed, or
+    two reads in a row disagree (a write was under way: the next poll reads it)."""
     with contextlib.suppress(OSError, ValueError, TypeError):
-        return RunProgress.from_json(path.read_text())
+        fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
+        try:
+            first = os.pread(fd, RECORD_BYTES, 0)
+            if os.pread(fd, RECORD_BYTES, 0) != first:
+                return None
+        finally:
+            os.close(fd)
+        return RunProgress.from_json(first.decode())
     return None
