@@ -4,7 +4,7 @@ The plant node rewrites its progress document (:mod:`mreseat.plant_loop.progress
 4 Hz timer, never from the per-step path. Measured in one run:
 
 1. direct timing, in this process: one progress write as the node makes it
-   (``PlantLoop.progress()`` + ``write_progress`` into a temporary directory), wall and CPU
+   (``PlantLoop.progress()`` + ``ProgressWriter.write`` into a temporary directory), wall and CPU
    time per write (p50/p99/max over ``--writes``), beside one plant step
    (``PlantStepper.step``, the 1 kHz loop's physics) timed the same way; the write's CPU
    share of the plant at 4 writes a second (target <= 0.1 %), and the mean write against
@@ -15,6 +15,7 @@ The plant node rewrites its progress document (:mod:`mreseat.plant_loop.progress
    ``--pairs`` pairs: the plant's speed (simulated / wall s) with the file over the speed
    without (target >= 0.95; each pair side by side, the median ratio reported).
 
+The graph runs use ``ROS_DOMAIN_ID`` when it is set, else a random domain, on localhost.
 Exit status 1 when a target is missed; ``--json``: one JSON document of the rows.
 
     .venv/bin/python bench/bench_progress.py [--writes 2000] [--pairs 3] [--graph-s 10] [--json]
@@ -51,7 +52,7 @@ def _direct(writes: int, tmp: Path) -> dict[str, tuple[float, float, float]]:
     """Wall and CPU seconds per progress write and per plant step (p50, p99, max)."""
     from mreseat.nodes.plant_parameters import PlantNodeParameters, build_stepper
     from mreseat.plant_loop.loop import PlantLoop
-    from mreseat.plant_loop.progress import write_progress
+    from mreseat.plant_loop.progress import ProgressWriter
     from mreseat_plant.excitation.profiles import FloorSample
 
     params = PlantNodeParameters(duration_s=10.0)
@@ -60,7 +61,7 @@ def _direct(writes: int, tmp: Path) -> dict[str, tuple[float, float, float]]:
     loop = PlantLoop(stepper, params, publish=lambda *_: None, on_finish=lambda _: None,
                      report=lambda *_: None)
     loop.start()
-    path = tmp / "plant_progress.json"
+    writer = ProgressWriter(tmp / "plant_progress.json")  # opened once, as the node does
     out: dict[str, tuple[float, float, float]] = {}
     step_wall, step_cpu, write_wall, write_cpu = [], [], [], []
     for k in range(writes):
@@ -69,12 +70,13 @@ def _direct(writes: int, tmp: Path) -> dict[str, tuple[float, float, float]]:
         stepper.step(sample, 0.5)
         w1, c1 = time.perf_counter(), time.thread_time()
         loop.steps = loop.k_next = k + 1
-        write_progress(path, loop.progress())
+        writer.write(loop.progress())
         w2, c2 = time.perf_counter(), time.thread_time()
         step_wall.append(w1 - w0)
         step_cpu.append(c1 - c0)
         write_wall.append(w2 - w1)
         write_cpu.append(c2 - c1)
+    writer.close()
     out["write_wall"] = _percentiles(write_wall)
     out["write_cpu"] = _percentiles(write_cpu)
     out["step_wall"] = _percentiles(step_wall)
@@ -87,7 +89,7 @@ def _graph_speed(tmp: Path, name: str, graph_s: float, progress: bool) -> float:
     """One lock-step run in one process: the plant's simulated / wall seconds."""
     summary = tmp / f"{name}.json"
     env = dict(os.environ)
-    env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 200))
+    env.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 200)))
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env.pop("MRESEAT_LAUNCH_NO_PROGRESS", None)
     if not progress:
