@@ -194,6 +194,39 @@ def test_foxglove_true_adds_the_bridge_to_every_shipped_graph() -> None:
     assert set(OWN_PROCESS_EXECUTABLES) <= set(EXECUTABLES)
 
 
+def _handshake(port: int, offered: str | None) -> tuple[str, str]:
+    """A raw WebSocket upgrade offering ``offered`` (a Sec-WebSocket-Protocol header value,
+    or none): the status line and the subprotocol the server picked ('' if none)."""
+    header = f"Sec-WebSocket-Protocol: {offered}\r\n" if offered is not None else ""
+    with socket.create_connection(("127.0.0.1", port), timeout=5) as sock:
+        sock.sendall((f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\n"
+                      "Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                      f"Sec-WebSocket-Version: 13\r\n{header}\r\n").encode())
+        head = sock.recv(4096).decode("latin-1").split("\r\n\r\n", 1)[0].split("\r\n")
+    picked = [line.split(":", 1)[1].strip() for line in head[1:]
+              if line.lower().startswith("sec-websocket-protocol:")]
+    return head[0], picked[0] if picked else ""
+
+
+def test_the_sdk_server_speaks_foxglove_sdk_v1_and_refuses_the_old_name_alone() -> None:
+    """What a client must offer (docs/node_graph.md, "Watching a run"): the foxglove-sdk
+    server the bridge runs (0.30.3) accepts ``foxglove.sdk.v1`` (the protocol of
+    ``foxglove.websocket.v1`` under its new name), and refuses a client that offers only the
+    old name with HTTP 400, as ``foxglove_bridge`` >= 3 on a Jazzy install does."""
+    foxglove = pytest.importorskip("foxglove")
+    server = foxglove.start_server(host="127.0.0.1", port=0)
+    try:
+        assert _handshake(server.port, "foxglove.sdk.v1") == (
+            "HTTP/1.1 101 Switching Protocols", "foxglove.sdk.v1")
+        assert _handshake(server.port, "foxglove.websocket.v1, foxglove.sdk.v1") == (
+            "HTTP/1.1 101 Switching Protocols", "foxglove.sdk.v1")
+        assert _handshake(server.port, "foxglove.websocket.v1") == (
+            "HTTP/1.1 400 Bad Request", "")
+        assert _handshake(server.port, None) == ("HTTP/1.1 400 Bad Request", "")
+    finally:
+        server.stop()
+
+
 @pytest.mark.ros
 def test_a_port_in_use_is_a_clear_error_and_a_free_one_serves(context: Any) -> None:
     """The bridge in this process: a taken port is refused naming it (exit 2 in a node
@@ -358,7 +391,7 @@ def test_live_graph_in_foxglove_sends_cdr_decoded_by_the_advertised_schemas(
         watch_s = time.monotonic() - t0
     finally:
         out = stop(proc)
-    assert seen["subprotocol"] in ("foxglove.sdk.v1", "foxglove.websocket.v1")
+    assert seen["subprotocol"] == "foxglove.sdk.v1"  # offered both: the SDK takes its own
     assert "cdr" in seen["server_info"]["supportedEncodings"]
     channels = seen["channels"]
     assert set(channels) == {_absolute(n) for n in TOPICS}, out[-3000:]

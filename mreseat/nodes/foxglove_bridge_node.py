@@ -3,7 +3,9 @@
 An optional node (``foxglove:=true`` on the launch files, or ``ros2 run mreseat
 foxglove_bridge``) that serves the contract's topics on ``ws://<host>:<port>`` (default
 ``ws://127.0.0.1:8765``: this host only) with the ``foxglove-sdk`` WebSocket server
-(subprotocol ``foxglove.websocket.v1``), as the ``foxglove_bridge`` package of a ROS install
+(subprotocol ``foxglove.sdk.v1``: the ``foxglove.websocket.v1`` protocol under its new name;
+a client offering only the old name is refused with HTTP 400, docs/node_graph.md), as the
+``foxglove_bridge`` package (>= 3) of a ROS install
 does: one channel per topic, message encoding ``cdr``, schema encoding ``ros2msg`` with the
 message definition the MCAP bags carry (:mod:`mreseat.live.channels`), and as payload the CDR
 bytes DDS delivered, received by *raw* subscriptions and forwarded untouched. The Foxglove app
