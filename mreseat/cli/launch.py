@@ -23,6 +23,11 @@ rate the plant measured over its last 5 s; :mod:`mreseat.launcher.progress`); si
 the reachable hosts can publish setpoints: see docs/node_graph.md, "Running on two
 computers", for SROS2. A launch file's ``executable`` entities run the commands they name:
 launch only files you trust.
+
+**One graph per domain**: a second ``mreseat launch`` of nodes in the same
+``ROS_DOMAIN_ID`` on this host stops before it starts anything (exit 2), naming the running
+one and a free domain (:mod:`mreseat.launcher.domain_lock`): two graphs in one domain
+exchange their messages and both runs break.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import os
 import sys
 from typing import Any
 
@@ -54,7 +60,8 @@ def _overrides(items: list[str]) -> dict[str, str]:
 
 def command(args: argparse.Namespace) -> int:
     """Run the launch file; return 0 when every process exited cleanly, else 1."""
-    from mreseat.launcher.description import parse_launch_file
+    from mreseat.launcher.description import NodeAction, parse_launch_file
+    from mreseat.launcher.domain_lock import DomainLock, domain_id
     from mreseat.launcher.run import run_launch
     from mreseat.runtime.discovery import apply_discovery_default
 
@@ -65,10 +72,15 @@ def command(args: argparse.Namespace) -> int:
     if args.show_args:
         print(strict_json(dict(description.arguments), indent=2))
         return 0
-    result = run_launch(
-        description, single_process=args.single_process, timeout_s=args.timeout_s,
-        stdout_to_stderr=args.json, progress=False if args.json else None,
-    )
+    lock: contextlib.AbstractContextManager[object] = contextlib.nullcontext()
+    if any(isinstance(action, NodeAction) for action in description.actions):
+        # one graph per ROS domain on this host (mreseat.launcher.domain_lock)
+        lock = DomainLock(domain_id(), f"pid {os.getpid()}: mreseat launch {path.name}")
+    with lock:
+        result = run_launch(
+            description, single_process=args.single_process, timeout_s=args.timeout_s,
+            stdout_to_stderr=args.json, progress=False if args.json else None,
+        )
     summary: dict[str, Any] = {
         "launch_file": str(path),
         "discovery": discovery,

@@ -23,6 +23,9 @@ from mreseat_core.errors import SimulationError
 
 __all__ = ["read_demo_bag", "run_default_graph"]
 
+_DOMAIN_TAKEN = "another graph runs on ROS_DOMAIN_ID"
+"""The launcher's refusal of a domain another graph holds (mreseat.launcher.domain_lock)."""
+
 
 def run_default_graph(
     output_dir: str | Path = "bags",
@@ -62,7 +65,8 @@ def run_default_graph(
         Hide the nodes' log output (it goes to stderr otherwise).
     domain_id : int, optional
         ROS_DOMAIN_ID of the run. Default: a random domain in 1..200 with discovery limited
-        to this host, so the simulation never talks to (or is disturbed by) another graph.
+        to this host, so the simulation never talks to (or is disturbed by) another graph
+        (drawn again, up to 3 times, when another ``mreseat launch`` holds it).
 
     Raises
     ------
@@ -92,17 +96,21 @@ def run_default_graph(
         cmd.append("--single-process")
     env = dict(os.environ)
     if domain_id is None:
-        env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 200))
         env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     else:
         env["ROS_DOMAIN_ID"] = str(int(domain_id))
-    try:
-        proc = subprocess.run(
-            cmd, capture_output=True, text=True, timeout=timeout_s + 30, check=False, env=env
-        )
-    except subprocess.TimeoutExpired as err:
-        msg = f"the demo graph did not finish within {timeout_s} s"
-        raise SimulationError(msg) from err
+    for _ in range(3 if domain_id is None else 1):
+        if domain_id is None:
+            env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 200))
+        try:
+            proc = subprocess.run(
+                cmd, capture_output=True, text=True, timeout=timeout_s + 30, check=False,
+                env=env)
+        except subprocess.TimeoutExpired as err:
+            msg = f"the demo graph did not finish within {timeout_s} s"
+            raise SimulationError(msg) from err
+        if proc.returncode != 2 or _DOMAIN_TAKEN not in proc.stderr:
+            break  # a random domain another graph holds: draw again
     if not quiet and proc.stderr:
         print(proc.stderr, file=sys.stderr, end="")
     summary = next(
