@@ -185,7 +185,7 @@ def test_bag_cli_info_and_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture
     got = json.loads(capsys.readouterr().out)["signals"]["floor/accel:accel.linear.z"]
     # reference: the ISO 2631 library on the same samples (the bag round trip is exact)
     assert got == evaluate(accel, 1000.0, "Wk").summary()
-    assert main(["bag", "info", str(tmp_path / "missing")]) == 1
+    assert main(["bag", "info", str(tmp_path / "missing")]) == 2  # not a bag: the usage code
     assert "does not exist" in capsys.readouterr().err
 
 

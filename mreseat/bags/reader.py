@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any, TypedDict
 
 import numpy as np
 
-from mreseat.bags.recover import damage
+from mreseat.bags.recover import NotABagError, damage
 from mreseat.recording.step_gaps import StepGaps
 from mreseat_core.errors import BagError
 
@@ -40,6 +40,7 @@ __all__ = [
     "get_field",
     "iter_messages",
     "iter_topics",
+    "not_a_bag",
     "stamp_ns",
 ]
 
@@ -93,7 +94,10 @@ def _open(path: str | Path) -> AnyReader:
     bag = Path(path)
     if not bag.exists():
         msg = f"bag {str(bag)!r} does not exist; expected a rosbag2 directory or a .mcap file"
-        raise BagError(msg)
+        raise NotABagError(msg)
+    wrong = not_a_bag(bag)
+    if wrong:
+        raise NotABagError(wrong)
     problem = damage(bag)
     if problem:
         raise BagDamagedError(_damaged_message(bag, problem))
@@ -102,6 +106,34 @@ def _open(path: str | Path) -> AnyReader:
     except Exception as err:
         msg = f"cannot open bag {str(bag)!r}: {err}"
         raise BagError(msg) from err
+
+
+_BAG_FILES = (".mcap", ".db3")
+
+
+def not_a_bag(path: Path) -> str:
+    """Why the existing ``path`` is not a bag, in the words a newcomer needs ('' if it may
+    be one): a folder of bags (``bags/``) where one bag is expected, a file inside a bag
+    directory (its ``metadata.yaml``) where the directory is expected, or another file."""
+    if path.is_dir():
+        if (path / "metadata.yaml").is_file() or any(
+                f.suffix in _BAG_FILES for f in path.iterdir() if f.is_file()):
+            return ""  # a bag (perhaps damaged: damage() says so)
+        bags = sorted(d.name for d in path.iterdir()
+                      if d.is_dir() and ((d / "metadata.yaml").is_file()
+                                         or any(d.glob("*.mcap"))))
+        if bags:
+            return (f"{str(path)!r} is a folder of {len(bags)} bags, not one bag; expected a "
+                    f"bag directory such as {str(path / bags[-1])!r}")
+        return (f"{str(path)!r} is a directory without metadata.yaml or a .mcap file; "
+                "expected a rosbag2 bag directory or a .mcap file")
+    if path.suffix == ".mcap":
+        return ""
+    if (path.parent / "metadata.yaml").is_file():
+        return (f"{str(path)!r} is a file inside the bag {str(path.parent)!r}; expected the "
+                f"bag directory itself: {str(path.parent)!r}")
+    return (f"{str(path)!r} is a file, not a bag; expected a rosbag2 bag directory or a "
+            ".mcap file")
 
 
 class BagDamagedError(BagError):

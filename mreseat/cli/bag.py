@@ -57,11 +57,20 @@ def command_recover(args: argparse.Namespace) -> int:
     return 0 if report.message_count else 1
 
 
-def command_info(args: argparse.Namespace) -> int:
-    """Print the bag's topics; 0 on success."""
-    from mreseat.bags import bag_info
+def _not_a_bag(err: Exception) -> int:
+    print(f"ERROR: {err}", file=sys.stderr)
+    return 2
 
-    info = bag_info(args.bag)
+
+def command_info(args: argparse.Namespace) -> int:
+    """Print the bag's topics; 0 on success, 2 when the path is not a bag."""
+    from mreseat.bags import bag_info
+    from mreseat.bags.recover import NotABagError
+
+    try:
+        info = bag_info(args.bag)
+    except NotABagError as err:
+        return _not_a_bag(err)
     if args.json:
         print(strict_json(info))
         return 0
@@ -78,7 +87,17 @@ def command_info(args: argparse.Namespace) -> int:
 
 
 def command_evaluate(args: argparse.Namespace) -> int:
-    """Print the ISO 2631-1 Wk summary of the recorded accelerations; 0 on success."""
+    """Print the ISO 2631-1 Wk summary of the recorded accelerations; 0 on success, 2 when
+    the path is not a bag."""
+    from mreseat.bags.recover import NotABagError
+
+    try:
+        return _evaluate(args)
+    except NotABagError as err:
+        return _not_a_bag(err)
+
+
+def _evaluate(args: argparse.Namespace) -> int:
     from mreseat.bags import read_bag_signal, read_recording
     from mreseat_iso2631.evaluation import evaluate
 

@@ -21,6 +21,7 @@ Substitutions: ``$(var name)``, ``$(env NAME [default])``, ``$(find-pkg-share pk
 
 from __future__ import annotations
 
+import difflib
 import os
 import re
 import shlex
@@ -378,9 +379,13 @@ def parse_launch_file(
     declared = set(ctx.variables)
     unknown = sorted(set(arguments or {}) - declared)
     if unknown:
+        close = {name: difflib.get_close_matches(name, declared, n=1) for name in unknown}
+        guesses = [f"{match[0]!r} for {name!r}" for name, match in close.items() if match]
+        hints = f"; did you mean {', '.join(guesses)}?" if guesses else ""
         msg = (
             f"launch arguments {unknown} are not declared in {str(path)!r}; "
-            f"it has {sorted(declared)}"
+            f"it has {sorted(declared)}{hints} (mreseat launch {path.name} --show-args "
+            "prints them with their values)"
         )
         raise ConfigError(msg)
     return LaunchDescription(tuple(actions), dict(ctx.variables))

@@ -123,6 +123,15 @@ class RecorderNode(GraphNode):
             "mreseat_%Y%m%d_%H%M%S"
         )
         self.bag_path = Path(self.params.output_dir) / name
+        output = self.bag_path.parent
+        if output.exists() and not output.is_dir():
+            msg = (f"output_dir={str(output)!r} is a file; expected the directory that "
+                   "receives the bag directory (bag_dir:=<folder>)")
+            raise ParameterError(msg)
+        if (output / "metadata.yaml").is_file():
+            msg = (f"output_dir={str(output)!r} is a bag itself; expected the folder that "
+                   f"receives bags, e.g. bag_dir:={str(output.parent)!r}")
+            raise ParameterError(msg)
         if self.bag_path.exists():
             msg = f"bag {str(self.bag_path)!r} already exists; choose another bag_name"
             raise ParameterError(msg)
