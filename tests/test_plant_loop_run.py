@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from mreseat.plant_loop.loop import PlantLoop
+from mreseat.plant_loop.loop import NOT_CONNECTED_HINT, PlantLoop
 from mreseat_core.errors import SimulationError
 
 RATE_HZ = 1024.0
@@ -127,11 +127,17 @@ def test_start_up_gives_up_after_the_timeout() -> None:
     assert rig.finished == []
     rig.clock.t_s = 105.5
     assert not rig.loop.watchdog(lambda: False)
-    assert rig.finished == ["graph not connected after 5.0 s"]
-    assert rig.loop.error == "graph not connected after 5.0 s"
+    error = "graph not connected after 5.0 s" + NOT_CONNECTED_HINT  # what to check
+    assert rig.finished == [error]
+    assert rig.loop.error == error
     rig.loop.watchdog(lambda: False)
     rig.loop.finish("again")
-    assert rig.finished == ["graph not connected after 5.0 s"]  # ends once
+    assert rig.finished == [error]  # ends once
+    rig = Rig(startup_timeout_s=5.0)
+    rig.clock.t_s = 105.5  # what is missing, named by the node
+    assert not rig.loop.watchdog(lambda: False, lambda: "no coil driver publishing /c")
+    assert rig.loop.error == ("graph not connected after 5.0 s (no coil driver publishing /c)"
+                              + NOT_CONNECTED_HINT)
 
 
 def test_nothing_is_stepped_before_the_start() -> None:

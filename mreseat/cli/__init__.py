@@ -52,8 +52,21 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``mreseat`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
-    parser = build_parser()
+    """Run ``mreseat`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code.
+
+    A Python older than 3.11, or one without mreseat's dependencies (outside the ``.venv``),
+    is exit 2 with what to do (:mod:`mreseat.launcher.environment`), not a traceback."""
+    from mreseat.launcher.environment import MIN_PYTHON, missing_module_message
+
+    if sys.version_info < MIN_PYTHON:  # run from the source tree by an older python3
+        print(f"ERROR: mreseat needs Python 3.11 (this is {sys.version.split()[0]} at "
+              f"{sys.executable}); run `make demo`, which uses python3.11", file=sys.stderr)
+        return 2
+    try:
+        parser = build_parser()
+    except ModuleNotFoundError as err:
+        print(f"ERROR: {missing_module_message(err.name or str(err))}", file=sys.stderr)
+        return 2
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)

@@ -62,6 +62,7 @@ def command(args: argparse.Namespace) -> int:
     """Run the launch file; return 0 when every process exited cleanly, else 1."""
     from mreseat.launcher.description import NodeAction, parse_launch_file
     from mreseat.launcher.domain_lock import DomainLock, domain_id
+    from mreseat.launcher.environment import ros_import_problem
     from mreseat.launcher.run import run_launch
     from mreseat.runtime.discovery import apply_discovery_default
 
@@ -74,6 +75,9 @@ def command(args: argparse.Namespace) -> int:
         return 0
     lock: contextlib.AbstractContextManager[object] = contextlib.nullcontext()
     if any(isinstance(action, NodeAction) for action in description.actions):
+        problem = ros_import_problem()  # before any node process fails on it
+        if problem:
+            raise ConfigError(problem)
         # one graph per ROS domain on this host (mreseat.launcher.domain_lock)
         lock = DomainLock(domain_id(), f"pid {os.getpid()}: mreseat launch {path.name}")
     with lock:

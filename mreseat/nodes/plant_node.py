@@ -361,11 +361,29 @@ class PlantNode(ManagedGraphNode):
                 return False
         return 0 in self.loop.floor
 
+    def _waiting_for(self) -> str:
+        """What :meth:`_connected` still misses, in words (the start-up error)."""
+        missing = []
+        readers = 2 if self.params.wait_for_recorder else 1
+        matched = self.reliable_subscription_count(self._state_pub)
+        if matched < readers:
+            who = "the controller and the recorder" if readers == 2 else "the controller"
+            missing.append(f"{matched} of {readers} readers of {self._state_pub.topic_name} "
+                           f"({who})")
+        if self._current_sub.get_publisher_count() < 1:
+            missing.append(f"no coil driver publishing {self._current_sub.topic_name}")
+        if self._command_sub is not None and self._command_sub.get_publisher_count() < 1:
+            missing.append(f"no controller publishing {self._command_sub.topic_name}")
+        if 0 not in self.loop.floor:
+            missing.append(f"no floor sample from the excitation on "
+                           f"{self._floor_sub.topic_name}")
+        return "; ".join(missing) or "the recorder has not matched every recorded topic"
+
     def _on_watchdog(self) -> None:
         if not self._stepping:
             return
         with self._lock:
-            if self.loop.watchdog(self._connected):
+            if self.loop.watchdog(self._connected, self._waiting_for):
                 self._start()
 
     def _report(self, level: str, message: str) -> None:

@@ -63,7 +63,8 @@ if TYPE_CHECKING:
     from mreseat_plant.excitation.profiles import FloorSample
     from mreseat_plant.simulation.stepper import PlantStepper, StepOutputs
 
-__all__ = ["OWN_STALL_S", "PlantLoop", "PlantLoopSettings", "PublishStep", "Report"]
+__all__ = ["NOT_CONNECTED_HINT", "OWN_STALL_S", "PlantLoop", "PlantLoopSettings", "PublishStep",
+           "Report"]
 
 PublishStep = Callable[["StepOutputs", int, int], None]
 """Publishes one step: ``(outputs, k, stamp_ns)``."""
@@ -76,6 +77,13 @@ OWN_STALL_S = 0.1
 """A watchdog call more than this long [s] after the previous one (the plant's own process
 was stalled, e.g. descheduled on a loaded VM; the watchdog runs every 5 ms) takes no
 lock-step timeout decision: the replies that arrived meanwhile are received first."""
+
+NOT_CONNECTED_HINT = (
+    ": is every node of the graph running (the launch output names one that exited), do they "
+    "share ROS_DOMAIN_ID and ROS_AUTOMATIC_DISCOVERY_RANGE, and does DDS discovery work on "
+    "this host (a firewall, or no multicast on the loopback interface, blocks it; "
+    "docs/node_graph.md, 'When the graph does not connect')?")
+"""What to check when the graph never connects (appended to the start-up error)."""
 
 DEFAULT_TOPICS = {"current": "coil/current", "command": "coil/current_cmd",
                   "floor": "floor/trajectory"}
@@ -236,12 +244,14 @@ class PlantLoop:
             self.commands.answer(now_s)
             self.watch_command.arrived(now_s)
 
-    def watchdog(self, connected: Callable[[], bool]) -> bool:
+    def watchdog(self, connected: Callable[[], bool],
+                 waiting_for: Callable[[], str] | None = None) -> bool:
         """The periodic check: start-up, lock-step reply timeout, floor starvation.
 
         Before the start, ``connected()`` tells whether the graph is connected; the run
         starts ``startup_settle_s`` after it first was. Returns True when the caller is to
-        start the run now (:meth:`start`, then the pacing).
+        start the run now (:meth:`start`, then the pacing). ``waiting_for()`` names what is
+        still missing, for the error when the graph never connects.
         """
         if self.finished:
             return False
@@ -253,7 +263,9 @@ class PlantLoop:
                 if connected():
                     self._connected_s = now
                 elif now - self._created_s > s.startup_timeout_s:
-                    self.finish(f"graph not connected after {s.startup_timeout_s} s")
+                    missing = waiting_for() if waiting_for is not None else ""
+                    self.finish(f"graph not connected after {s.startup_timeout_s} s"
+                                f"{f' ({missing})' if missing else ''}{NOT_CONNECTED_HINT}")
                 return False
             return now - self._connected_s >= s.startup_settle_s
         if previous is not None and now - previous > OWN_STALL_S:
