@@ -101,6 +101,10 @@ def test_groups_namespaces_conditions_env_include(tmp_path: Path,
 def test_launch_errors_name_the_problem(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"launch arguments \['nope'\] are not declared"):
         parse_launch_file(LAUNCH / "demo.launch.yaml", {"nope": "1"})
+    with pytest.raises(ConfigError, match=r"launch arguments \['duraton_s', 'nope'\] are not "
+                       r"declared .*'foxglove_port'\]; did you mean 'duration_s' for "
+                       r"'duraton_s'\? \(mreseat launch demo\.launch\.yaml --show-args"):
+        parse_launch_file(LAUNCH / "demo.launch.yaml", {"nope": "1", "duraton_s": "5"})
     with pytest.raises(ConfigError, match=r"launch argument 'bag_path' has no default"):
         parse_launch_file(LAUNCH / "replay.launch.yaml")
     bad = _write(tmp_path, {"launch": [{"timer": {"period": 1}}]})
