@@ -9,7 +9,8 @@ import pytest
 from _ros_harness import random_domain_id
 
 LOCKSTEP_ONLY_MODULES = frozenset({"test_demo", "test_demo_unchanged", "test_floor_injection",
-                                   "test_foxglove_bridge", "test_run_paths"})
+                                   "test_foxglove_bridge", "test_run_paths",
+                                   "test_launch_progress", "test_newcomer_errors"})
 """ROS test modules that run lock-step graphs only: their results do not depend on the CPU
 they get (the plant paces the loop), so they may run beside the real-time tests."""
 

@@ -292,6 +292,7 @@ def test_the_launcher_gives_the_plant_its_progress_file(tmp_path: Path) -> None:
 
 
 # ------------------------------------------------------------------ one real launch
+@pytest.mark.ros
 def test_a_lockstep_launch_reaches_100_percent_and_json_has_no_bar(tmp_path: Path) -> None:
     summary, err = launch("scenario.launch.yaml", {
         "controller": "passive", "duration_s": 1, "record": "false"}, ros_env(),
