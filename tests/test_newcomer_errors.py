@@ -164,17 +164,22 @@ def test_a_bag_path_of_the_wrong_kind_says_which_path_to_pass(
         f"bag directory itself: {str(run)!r}")
     notes = tmp_path / "notes.txt"
     notes.write_text("x")
-    assert not_a_bag(notes) == (f"{str(notes)!r} is a file, not a bag; expected a rosbag2 bag "
-                                "directory or a .mcap file")
+    assert not_a_bag(notes) == f"{str(notes)!r} is a file; expected a rosbag2 directory or a " \
+                               ".mcap file"
     empty = tmp_path / "empty"
     empty.mkdir()
-    assert "is a directory without metadata.yaml or a .mcap file" in not_a_bag(empty)
+    assert "is a directory without metadata.yaml or .mcap; expected" in not_a_bag(empty)
     for path, words in ((bags, "is a folder of 2 bags"), (run / "metadata.yaml", "inside the"),
                         (tmp_path / "missing", "does not exist")):
         assert main(["bag", "info", str(path)]) == 2
         assert words in capsys.readouterr().err
     assert main(["bag", "evaluate", str(bags)]) == 2
     assert "is a folder of 2 bags" in capsys.readouterr().err
+    assert main(["report", str(bags), "--out", str(tmp_path / "out")]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"ERROR: RUN {str(bags)!r} is a folder of 2 bags, not one bag; expected a bag "
+        f"directory such as {str(bags / 'demo_skyhook_2')!r}, or a saved run (.npz from "
+        f"`mreseat simulate --save`); RUN... takes several: {str(bags / '*')!r}")
 
 
 @pytest.mark.ros

@@ -125,15 +125,14 @@ def not_a_bag(path: Path) -> str:
         if bags:
             return (f"{str(path)!r} is a folder of {len(bags)} bags, not one bag; expected a "
                     f"bag directory such as {str(path / bags[-1])!r}")
-        return (f"{str(path)!r} is a directory without metadata.yaml or a .mcap file; "
-                "expected a rosbag2 bag directory or a .mcap file")
+        return (f"{str(path)!r} is a directory without metadata.yaml or .mcap; expected a "
+                "rosbag2 directory or a .mcap file")
     if path.suffix == ".mcap":
         return ""
     if (path.parent / "metadata.yaml").is_file():
         return (f"{str(path)!r} is a file inside the bag {str(path.parent)!r}; expected the "
                 f"bag directory itself: {str(path.parent)!r}")
-    return (f"{str(path)!r} is a file, not a bag; expected a rosbag2 bag directory or a "
-            ".mcap file")
+    return f"{str(path)!r} is a file; expected a rosbag2 directory or a .mcap file"
 
 
 class BagDamagedError(BagError):

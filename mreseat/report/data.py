@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 
 from mreseat.bags import Recording, bag_info, is_bag_path, read_recording
 from mreseat.bags.diagnostics import DiagnosticEntry, read_diagnostics
+from mreseat.bags.reader import not_a_bag
 from mreseat_core.errors import ConfigError
 
 __all__ = ["RunData", "load_run", "run_from_recording", "run_from_saved"]
@@ -158,7 +159,7 @@ def load_run(path: str | Path, *, label: str | None = None) -> RunData:
         return run_from_saved(p, label=label)
     if is_bag_path(p):
         return _run_from_bag(p, label)
-    kind = "directory without metadata.yaml or .mcap" if p.is_dir() else "file"
-    msg = (f"RUN {str(p)!r} is a {kind}; expected a rosbag2 directory (metadata.yaml), a bare "
-           ".mcap file or a saved run (.npz from `mreseat simulate --save`)")
+    several = p.is_dir() and any(is_bag_path(d) for d in p.iterdir() if d.is_dir())
+    msg = (f"RUN {not_a_bag(p)}, or a saved run (.npz from `mreseat simulate --save`)"
+           + (f"; RUN... takes several: {str(p / '*')!r}" if several else ""))
     raise ConfigError(msg)
