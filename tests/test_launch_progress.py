@@ -305,3 +305,28 @@ def test_a_lockstep_launch_reaches_100_percent_and_json_has_no_bar(tmp_path: Pat
     assert 0.0 < progress["wall_s"] < 60.0
     assert "graph run" not in err  # --json, stderr a pipe: no bar
     assert "ETA" not in err
+
+
+def test_the_demo_follows_its_child_launch_through_the_progress_file() -> None:
+    """``mreseat demo`` runs its graphs as ``mreseat launch --json`` children: the child's
+    plant writes where ``MRESEAT_LAUNCH_PROGRESS_PATH`` says (here a stand-in child writes
+    as the plant does) and the demo's bar gets each document, the last one included."""
+    import sys
+
+    from mreseat.launcher.demo import _run_watched
+
+    code = ("import os, time\n"
+            "from pathlib import Path\n"
+            "from mreseat.plant_loop.progress import ProgressWriter, RunProgress\n"
+            "writer = ProgressWriter(Path(os.environ['MRESEAT_LAUNCH_PROGRESS_PATH']))\n"
+            "for k in (0, 400, 800):\n"
+            "    writer.write(RunProgress('running', k, 1000, k / 1000, k / 4000))\n"
+            "    time.sleep(0.4)\n"
+            "writer.write(RunProgress('finished', 1000, 1000, 1.0, 0.25))\n"
+            "print('{\"returncode\": 0}')\n")
+    seen: list[RunProgress] = []
+    proc = _run_watched([sys.executable, "-c", code], dict(os.environ), 30.0, seen.append)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == '{"returncode": 0}'
+    assert [p.step for p in seen] == [0, 400, 800, 1000]  # polled at 4 Hz, each once
+    assert seen[-1].state == "finished"

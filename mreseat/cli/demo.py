@@ -100,6 +100,7 @@ def _graph(args: argparse.Namespace) -> list[ComparisonRow]:
     from tqdm import tqdm
 
     from mreseat.launcher.demo import read_demo_bag, run_default_graph
+    from mreseat.plant_loop.progress import RunProgress
     from mreseat_control.registry import make_controller
     from mreseat_iso2631 import evaluate
     from mreseat_plant.excitation import make_excitation
@@ -108,11 +109,19 @@ def _graph(args: argparse.Namespace) -> list[ComparisonRow]:
     rows: list[ComparisonRow] = []
     summary: list[str] = []
     bar = tqdm(GRAPH_CONTROLLERS, desc="graph runs", unit="run", file=sys.stderr, leave=False,
-               disable=_quiet(args))
-    for name in bar:
+               disable=_quiet(args), bar_format="{desc}: {percentage:3.0f}%|{bar}| "
+               "{n:.2f}/{total_fmt} runs [{elapsed}<{remaining}{postfix}]")
+    for done, name in enumerate(bar):
         bar.set_postfix_str(name)
+
+        def shown(progress: RunProgress, done: int = done) -> None:
+            """The bar moves with the plant's steps (its ETA too), not per run only."""
+            if progress.fraction is not None:
+                bar.n = done + progress.fraction
+                bar.refresh()
+
         bag = run_default_graph(args.bags, controller=name, duration_s=args.duration,
-                                seed=args.seed)
+                                seed=args.seed, on_progress=shown)
         recording = read_demo_bag(bag)
         args.recordings.append((bag, recording))
         iso = evaluate(recording.head_accel_m_per_s2, recording.fs_hz, "Wk")

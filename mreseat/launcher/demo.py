@@ -14,11 +14,15 @@ import os
 import random
 import subprocess
 import sys
-from collections.abc import Mapping
+import tempfile
+import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
 from mreseat.bags import Recording, read_recording
+from mreseat.launcher.progress import PROGRESS_FILE, PROGRESS_PATH_ENV
+from mreseat.plant_loop.progress import PROGRESS_PERIOD_S, RunProgress, read_progress
 from mreseat_core.errors import SimulationError
 
 __all__ = ["read_demo_bag", "run_default_graph"]
@@ -40,6 +44,7 @@ def run_default_graph(
     extra_args: Mapping[str, Any] | None = None,
     quiet: bool = True,
     domain_id: int | None = None,
+    on_progress: Callable[[RunProgress], None] | None = None,
 ) -> Path:
     """Run the default node graph in lock-step and return the recorded bag directory.
 
@@ -67,6 +72,10 @@ def run_default_graph(
         ROS_DOMAIN_ID of the run. Default: a random domain in 1..200 with discovery limited
         to this host, so the simulation never talks to (or is disturbed by) another graph
         (drawn again, up to 3 times, when another ``mreseat launch`` holds it).
+    on_progress : callable, optional
+        Called with the plant's progress (:class:`~mreseat.plant_loop.progress.RunProgress`)
+        four times a second while the graph runs (``mreseat demo``'s bar), and once at the
+        end.
 
     Raises
     ------
@@ -102,13 +111,7 @@ def run_default_graph(
     for _ in range(3 if domain_id is None else 1):
         if domain_id is None:
             env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 200))
-        try:
-            proc = subprocess.run(
-                cmd, capture_output=True, text=True, timeout=timeout_s + 30, check=False,
-                env=env)
-        except subprocess.TimeoutExpired as err:
-            msg = f"the demo graph did not finish within {timeout_s} s"
-            raise SimulationError(msg) from err
+        proc = _run_watched(cmd, env, timeout_s + 30, on_progress)
         if proc.returncode != 2 or _DOMAIN_TAKEN not in proc.stderr:
             break  # a random domain another graph holds: draw again
     if not quiet and proc.stderr:
@@ -127,6 +130,40 @@ def run_default_graph(
         msg = f"the demo graph finished but wrote no bag at {str(bag)!r}"
         raise SimulationError(msg)
     return bag
+
+
+def _run_watched(cmd: list[str], env: dict[str, str], timeout_s: float,
+                 on_progress: Callable[[RunProgress], None] | None
+                 ) -> subprocess.CompletedProcess[str]:
+    """Run ``cmd`` to its end, its output captured; its plant's progress file (a temporary
+    one, :data:`~mreseat.launcher.progress.PROGRESS_PATH_ENV`) read every 0.25 s for
+    ``on_progress``."""
+    with tempfile.TemporaryDirectory(prefix="mreseat_demo_") as tmp:
+        path = Path(tmp) / PROGRESS_FILE
+        if on_progress is not None:
+            env = {**env, PROGRESS_PATH_ENV: str(path)}
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                env=env)
+        deadline = time.monotonic() + timeout_s
+        last: RunProgress | None = None
+        while True:
+            try:
+                out, err = proc.communicate(timeout=PROGRESS_PERIOD_S)
+                break
+            except subprocess.TimeoutExpired:
+                if time.monotonic() > deadline:
+                    proc.kill()
+                    proc.communicate()
+                    msg = f"the demo graph did not finish within {timeout_s - 30:g} s"
+                    raise SimulationError(msg) from None
+            progress = read_progress(path) if on_progress is not None else None
+            if progress is not None and progress != last and on_progress is not None:
+                last = progress
+                on_progress(progress)
+        final = read_progress(path) if on_progress is not None else None
+        if final is not None and final != last and on_progress is not None:
+            on_progress(final)
+    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
 
 
 def read_demo_bag(path: str | Path) -> Recording:

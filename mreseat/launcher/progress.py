@@ -36,13 +36,18 @@ from typing import IO, Any
 from mreseat.launcher.description import PACKAGE_NAME, LaunchDescription, NodeAction
 from mreseat.plant_loop.progress import PROGRESS_PERIOD_S, RunProgress, read_progress
 
-__all__ = ["NO_PROGRESS_ENV", "PROGRESS_FILE", "RATE_WINDOW_S", "SHOW_AFTER_S", "ProgressBar",
-           "ProgressMonitor", "StepRate", "format_eta", "with_progress_file"]
+__all__ = ["NO_PROGRESS_ENV", "PROGRESS_FILE", "PROGRESS_PATH_ENV", "RATE_WINDOW_S",
+           "SHOW_AFTER_S", "ProgressBar", "ProgressMonitor", "StepRate", "format_eta",
+           "with_progress_file"]
 
 NO_PROGRESS_ENV = "MRESEAT_LAUNCH_NO_PROGRESS"
 """Set (non-empty) in the launcher's environment: give the plant no progress file (no bar,
 ``"progress": null``; the side-by-side benchmark, bench/bench_progress.py, and an escape
 hatch)."""
+
+PROGRESS_PATH_ENV = "MRESEAT_LAUNCH_PROGRESS_PATH"
+"""Set in the launcher's environment: the plant's progress file goes there instead of the
+launcher's temporary directory (a parent process watches it: ``mreseat demo``)."""
 
 PROGRESS_FILE = "plant_progress.json"
 """The progress file's name in the launcher's temporary directory."""
@@ -266,7 +271,8 @@ def with_progress_file(description: LaunchDescription,
     """``description`` with the first plant node writing its progress, and the file's path.
 
     A ``progress_path`` set in one of the plant's inline parameter blocks is kept (and is
-    the path returned); otherwise ``tmp / PROGRESS_FILE`` is added as the plant's first
+    the path returned); otherwise ``tmp / PROGRESS_FILE`` (or :data:`PROGRESS_PATH_ENV`'s
+    path) is added as the plant's first
     parameter block (a parameter file of the launch file setting ``progress_path`` then
     wins, and the launcher reads no progress). No plant, or :data:`NO_PROGRESS_ENV` set:
     unchanged, None.
@@ -282,7 +288,7 @@ def with_progress_file(description: LaunchDescription,
             if isinstance(block, dict) and "progress_path" in block:
                 own = str(block["progress_path"])
                 return description, (Path(own) if own else None)
-        path = tmp / PROGRESS_FILE
+        path = Path(os.environ.get(PROGRESS_PATH_ENV) or tmp / PROGRESS_FILE)
         actions[index] = dataclasses.replace(
             action, parameters=({"progress_path": str(path)}, *action.parameters))
         return dataclasses.replace(description, actions=tuple(actions)), path
