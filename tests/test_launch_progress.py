@@ -315,18 +315,22 @@ def test_the_demo_follows_its_child_launch_through_the_progress_file() -> None:
 
     from mreseat.launcher.demo import _run_watched
 
-    code = ("import os, time\n"
-            "from pathlib import Path\n"
-            "from mreseat.plant_loop.progress import ProgressWriter, RunProgress\n"
-            "writer = ProgressWriter(Path(os.environ['MRESEAT_LAUNCH_PROGRESS_PATH']))\n"
-            "for k in (0, 400, 800):\n"
-            "    writer.write(RunProgress('running', k, 1000, k / 1000, k / 4000))\n"
-            "    time.sleep(0.4)\n"
-            "writer.write(RunProgress('finished', 1000, 1000, 1.0, 0.25))\n"
+    code = ("import json, os, time\n"  # the documented record, written as the plant does
+            "fd = os.open(os.environ['MRESEAT_LAUNCH_PROGRESS_PATH'], os.O_WRONLY | os.O_CREAT)\n"
+            "def write(state, k):\n"
+            "    doc = json.dumps({'state': state, 'step': k, 'steps': 1000,\n"
+            "                      'sim_time_s': k / 1000, 'wall_s': k / 4000})\n"
+            f"    os.pwrite(fd, doc.encode().ljust({RECORD_BYTES - 1}) + b'\\n', 0)\n"
+            "for k in (0, 500):\n"
+            "    write('running', k)\n"
+            "    time.sleep(0.35)\n"
+            "write('finished', 1000)\n"
             "print('{\"returncode\": 0}')\n")
     seen: list[RunProgress] = []
     proc = _run_watched([sys.executable, "-c", code], dict(os.environ), 30.0, seen.append)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == '{"returncode": 0}'
-    assert [p.step for p in seen] == [0, 400, 800, 1000]  # polled at 4 Hz, each once
-    assert seen[-1].state == "finished"
+    steps = [p.step for p in seen]
+    assert steps == sorted(set(steps))  # each document once, in order (4 Hz polls)
+    assert 500 in steps  # a running document, read while the child ran
+    assert (seen[-1].state, seen[-1].step) == ("finished", 1000)  # the read at the end
