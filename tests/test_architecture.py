@@ -44,6 +44,8 @@ ROS_FREE_MODULES = ("mreseat_msgs_py.topics", "mreseat.plant_loop", "mreseat.rec
                     "mreseat.runtime.timer_slack", "mreseat.runtime.path_report",
                     "mreseat.runtime.parent_watch", "mreseat.runtime.discovery",
                     "mreseat.runtime.lifecycle_states", "mreseat.launcher.lifecycle_plan",
+                    "mreseat.launcher.progress", "mreseat.launcher.domain_lock",
+                    "mreseat.launcher.processes",
                     "mreseat.actuation", "mreseat.report", "mreseat.live",
                     "mreseat.runtime.input_guard")
 """Modules (a package: with its submodules) outside ``ROS_FREE_PACKAGES`` that are ROS-free."""

@@ -9,6 +9,8 @@
 - :mod:`.current_limit`: :class:`~.current_limit.DeclaredLimit`, the coil driver's declared
   current limit (recorded, measured currents above it counted, WARN when none was declared
   by the start) and :func:`~.current_limit.merge_status`;
+- :mod:`.progress`: :class:`~.progress.RunProgress`, the run's progress record the plant
+  rewrites for the launcher (:class:`~.progress.ProgressWriter`, :func:`~.progress.read_progress`);
 - :mod:`.loop`: :class:`PlantLoop`, the run as a state machine over the above and the
   library's ``PlantStepper`` (start-up, lock-step and real-time stepping, the end).
 
