@@ -44,6 +44,13 @@ processes every 20 ms), and a node sees its SIGINT within
 dies, however it dies (``PR_SET_PDEATHSIG``, :mod:`mreseat.runtime.parent_watch`), and
 checks that its parent is the launcher (``MRESEAT_PARENT_PID``).
 
+The child processes are started, measured and stopped by :mod:`mreseat.launcher.processes`.
+**Progress**: the (first) plant node gets a ``progress_path`` in the launcher's temporary
+directory and rewrites its progress there four times a second; a thread of the launcher
+reads it and shows the steps and the time left on stderr (a terminal only, never under
+``--json``; :mod:`mreseat.launcher.progress`); the last document read is
+:attr:`LaunchResult.progress`.
+
 Single-process mode builds every node in one rclpy context and spins them on one
 ``EventsExecutor`` (intra-process DDS, faster than the hops between processes); a stop calls
 every node's fail-safe at once in that process, then drains the recorder
