@@ -50,6 +50,9 @@ counted (ERROR) and no declaration by the start is WARN
 
 The run ends after ``duration_s`` (or the end of the floor record) and the reply to the last
 state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the launch).
+With ``progress_path`` (``mreseat launch`` sets it) the node rewrites a small record of how
+far the run is there from a 4 Hz wall timer, off the loop's path, and once at the end
+(:mod:`mreseat.plant_loop.progress`; the launcher's bar with the time left).
 
 **Lifecycle** (a managed node, :class:`~mreseat.runtime.managed_node.ManagedGraphNode`):
 *configure* validates the parameters (a bad one: FAILURE with its message) and builds the
