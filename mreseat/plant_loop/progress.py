@@ -15,11 +15,12 @@ end marker came; ``null`` while unknown); ``sim_time_s`` the simulated time step
 reader gets the step rate from the file alone, whatever its own clock and however late it
 reads. The document is a fixed-width record (:data:`RECORD_BYTES`, padded with spaces)
 rewritten in place by one ``pwrite`` at offset 0 (:class:`ProgressWriter`): no truncation,
-no rename, so a write costs the plant a few microseconds (bench/bench_progress.py: about
-15 us of CPU on the development VM, against 250 us for the write-and-rename pattern, whose
-open, truncate and rename are filesystem metadata work). A read that overlaps a write could
-see part of each, so :func:`read_progress` reads the record twice and takes it only when both
-reads agree (the write takes about a microsecond: the next read sees it whole).
+no rename, so a write costs the plant little (bench/bench_progress.py, docs/benchmarks.md:
+26 us of CPU p50 with ``PlantLoop.progress()`` on the development VM, against 250-280 us for
+the write-and-rename pattern, whose open, truncate and rename are filesystem metadata work).
+A read that overlaps a write could see part of each, so :func:`read_progress` reads the
+record twice and takes it only when both reads agree (the write takes about a microsecond:
+the next read sees it whole).
 
 Why a file and not the plant's log lines on stderr: it works the same whether the plant is a
 process of its own or one of the nodes of a single-process launch, it leaves the nodes'
