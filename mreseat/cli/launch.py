@@ -107,8 +107,12 @@ def command(args: argparse.Namespace) -> int:
             print(strict_json(summary), flush=True)
         else:
             failed = f"; failed: {', '.join(result.failed)}" if result.failed else ""
-            print(f"launch finished ({result.stop_reason}{failed}): {summary['exit_codes']}",
-                  file=sys.stderr)
+            done = result.progress
+            steps = (f"; {done.step}/{done.steps if done.steps is not None else '?'} steps, "
+                     f"{done.sim_time_s:g} s simulated in {done.wall_s:.1f} s"
+                     if done is not None else "")
+            print(f"launch finished ({result.stop_reason}{failed}{steps}): "
+                  f"{summary['exit_codes']}", file=sys.stderr)
     return result.returncode
 
 
