@@ -7,7 +7,14 @@ recorder last (:mod:`mreseat.launcher.run`). A bare file name is looked up in th
 ``mreseat`` package's ``launch/`` directory (``mreseat launch demo.launch.yaml``).
 
 ``--json`` prints one JSON document on standard output (the nodes' own output goes to
-standard error), strict JSON: a value that is not a finite number is ``null``.
+standard error), strict JSON: a value that is not a finite number is ``null``; its
+``progress`` is the plant's last progress document (``state``, ``step``, ``steps``,
+``sim_time_s``, ``wall_s``).
+
+**Progress**: on a terminal, a run that steps for more than 2 s shows a bar on stderr with
+the steps, the simulated time, the speed and the time left (the steps left over the step
+rate the plant measured over its last 5 s; :mod:`mreseat.launcher.progress`); silent under
+``--json`` and when stderr is not a terminal.
 
 **Closed to strangers by default**: the graph discovers only this host
 (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, :mod:`mreseat.runtime.discovery`) unless
@@ -16,12 +23,19 @@ standard error), strict JSON: a value that is not a finite number is ``null``.
 the reachable hosts can publish setpoints: see docs/node_graph.md, "Running on two
 computers", for SROS2. A launch file's ``executable`` entities run the commands they name:
 launch only files you trust.
+
+**One graph per domain**: a second ``mreseat launch`` of nodes in the same
+``ROS_DOMAIN_ID`` on this host stops before it starts anything (exit 2), naming the running
+one and a free domain (:mod:`mreseat.launcher.domain_lock`): two graphs in one domain
+exchange their messages and both runs break.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
+import os
 import sys
 from typing import Any
 
@@ -46,7 +60,9 @@ def _overrides(items: list[str]) -> dict[str, str]:
 
 def command(args: argparse.Namespace) -> int:
     """Run the launch file; return 0 when every process exited cleanly, else 1."""
-    from mreseat.launcher.description import parse_launch_file
+    from mreseat.launcher.description import NodeAction, parse_launch_file
+    from mreseat.launcher.domain_lock import DomainLock, domain_id
+    from mreseat.launcher.environment import ros_import_problem
     from mreseat.launcher.run import run_launch
     from mreseat.runtime.discovery import apply_discovery_default
 
@@ -57,10 +73,18 @@ def command(args: argparse.Namespace) -> int:
     if args.show_args:
         print(strict_json(dict(description.arguments), indent=2))
         return 0
-    result = run_launch(
-        description, single_process=args.single_process, timeout_s=args.timeout_s,
-        stdout_to_stderr=args.json,
-    )
+    lock: contextlib.AbstractContextManager[object] = contextlib.nullcontext()
+    if any(isinstance(action, NodeAction) for action in description.actions):
+        problem = ros_import_problem()  # before any node process fails on it
+        if problem:
+            raise ConfigError(problem)
+        # one graph per ROS domain on this host (mreseat.launcher.domain_lock)
+        lock = DomainLock(domain_id(), f"pid {os.getpid()}: mreseat launch {path.name}")
+    with lock:
+        result = run_launch(
+            description, single_process=args.single_process, timeout_s=args.timeout_s,
+            stdout_to_stderr=args.json, progress=False if args.json else None,
+        )
     summary: dict[str, Any] = {
         "launch_file": str(path),
         "discovery": discovery,
@@ -75,6 +99,7 @@ def command(args: argparse.Namespace) -> int:
         "cpu_s": dict(result.cpu_s),
         "cpu_samples": [[t, dict(c)] for t, c in result.cpu_samples],
         "paths": dict(result.paths),
+        "progress": dataclasses.asdict(result.progress) if result.progress else None,
     }
     # after a SIGHUP the terminal may be gone: the exit code must still come through
     with contextlib.suppress(OSError, ValueError):
@@ -82,8 +107,12 @@ def command(args: argparse.Namespace) -> int:
             print(strict_json(summary), flush=True)
         else:
             failed = f"; failed: {', '.join(result.failed)}" if result.failed else ""
-            print(f"launch finished ({result.stop_reason}{failed}): {summary['exit_codes']}",
-                  file=sys.stderr)
+            done = result.progress
+            steps = (f"; {done.step}/{done.steps if done.steps is not None else '?'} steps, "
+                     f"{done.sim_time_s:g} s simulated in {done.wall_s:.1f} s"
+                     if done is not None else "")
+            print(f"launch finished ({result.stop_reason}{failed}{steps}): "
+                  f"{summary['exit_codes']}", file=sys.stderr)
     return result.returncode
 
 

@@ -50,6 +50,9 @@ counted (ERROR) and no declaration by the start is WARN
 
 The run ends after ``duration_s`` (or the end of the floor record) and the reply to the last
 state; the node's ``done`` future is then set (``on_exit: shutdown`` ends the launch).
+With ``progress_path`` (``mreseat launch`` sets it) the node rewrites a small record of how
+far the run is there from a 4 Hz wall timer, off the loop's path, and once at the end
+(:mod:`mreseat.plant_loop.progress`; the launcher's bar with the time left).
 
 **Lifecycle** (a managed node, :class:`~mreseat.runtime.managed_node.ManagedGraphNode`):
 *configure* validates the parameters (a bad one: FAILURE with its message) and builds the
@@ -81,6 +84,7 @@ from trajectory_msgs.msg import JointTrajectory
 from mreseat.nodes.plant_parameters import PlantNodeParameters, build_stepper
 from mreseat.plant_loop.current_limit import DeclaredLimit, merge_status
 from mreseat.plant_loop.loop import PlantLoop
+from mreseat.plant_loop.progress import PROGRESS_PERIOD_S, ProgressWriter
 from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters
 from mreseat.runtime.spin import run_node
@@ -174,6 +178,8 @@ class PlantNode(ManagedGraphNode):
     _stepping = False
     """True while active: the run starts and steps (floor samples are buffered meanwhile)."""
     _pacing_thread: threading.Thread | None = None
+    _progress: ProgressWriter | None = None
+    """The progress file (``progress_path``; None: off, or its last document written)."""
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("plant", **kwargs)  # autostart: configure + activate
@@ -237,6 +243,17 @@ class PlantNode(ManagedGraphNode):
         # Callbacks and the pacing thread share the loop's state.
         self._lock = threading.RLock()
         self.start_diagnostics(p.diagnostics_period_s)
+        self._progress_lock = threading.Lock()
+        if p.progress_path:  # a timer off the loop's path, like the diagnostics
+            try:
+                self._progress = ProgressWriter(Path(p.progress_path))
+            except OSError as err:
+                self.get_logger().warning(
+                    f"cannot write the progress file {p.progress_path!r}: {err}")
+            else:
+                self._write_progress()
+                self.create_timer(PROGRESS_PERIOD_S, lambda: self.defer(self._write_progress),
+                                  clock=self._wall)
 
     def activate_node(self) -> None:
         """Start the run once the graph is connected; a run that was stopped by a deactivate
@@ -347,11 +364,29 @@ class PlantNode(ManagedGraphNode):
                 return False
         return 0 in self.loop.floor
 
+    def _waiting_for(self) -> str:
+        """What :meth:`_connected` still misses, in words (the start-up error)."""
+        missing = []
+        readers = 2 if self.params.wait_for_recorder else 1
+        matched = self.reliable_subscription_count(self._state_pub)
+        if matched < readers:
+            who = "the controller and the recorder" if readers == 2 else "the controller"
+            missing.append(f"{matched} of {readers} readers of {self._state_pub.topic_name} "
+                           f"({who})")
+        if self._current_sub.get_publisher_count() < 1:
+            missing.append(f"no coil driver publishing {self._current_sub.topic_name}")
+        if self._command_sub is not None and self._command_sub.get_publisher_count() < 1:
+            missing.append(f"no controller publishing {self._command_sub.topic_name}")
+        if 0 not in self.loop.floor:
+            missing.append(f"no floor sample from the excitation on "
+                           f"{self._floor_sub.topic_name}")
+        return "; ".join(missing) or "the recorder has not matched every recorded topic"
+
     def _on_watchdog(self) -> None:
         if not self._stepping:
             return
         with self._lock:
-            if self.loop.watchdog(self._connected):
+            if self.loop.watchdog(self._connected, self._waiting_for):
                 self._start()
 
     def _report(self, level: str, message: str) -> None:
@@ -429,6 +464,31 @@ class PlantNode(ManagedGraphNode):
             seat_pub.publish(accel_to_cdr(stamp_ns, seat_frame, outputs.seat_accel_m_per_s2))
             head_pub.publish(accel_to_cdr(stamp_ns, head_frame, outputs.head_accel_m_per_s2))
 
+    def _write_progress(self) -> None:
+        """Rewrite the progress file (:mod:`mreseat.plant_loop.progress`); after the run's
+        last document, and after a failed write (said once), nothing. The timer (executor)
+        and the end of the run (maybe the pacing thread) never write at once, and a
+        snapshot taken before the last document is not written after it; the loop's lock is
+        not held while writing."""
+        if self._progress is None:
+            return
+        with self._lock:
+            progress = self.loop.progress()
+        with self._progress_lock:
+            writer = self._progress
+            if writer is None:
+                return
+            last = progress.state not in ("waiting", "running")
+            try:
+                writer.write(progress)
+            except (OSError, ValueError) as err:
+                last = True
+                self.get_logger().warning(
+                    f"cannot write the progress file {str(writer.path)!r}: {err}")
+            if last:
+                self._progress = None
+                writer.close()
+
     # ------------------------------------------------------------------ ending
     def _on_finish(self, error: str) -> None:
         if self._tick_timer is not None:
@@ -448,6 +508,7 @@ class PlantNode(ManagedGraphNode):
             path = Path(self.params.summary_path)
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(strict_json(self.summary(), indent=2))
+        self._write_progress()
         self.done.set_result(not error)
 
     def close(self) -> None:
