@@ -50,3 +50,13 @@ def test_demo_writes_figures_and_tells_its_story(  # type: ignore[no-untyped-def
 
 # The graph stage (three lock-step runs, recorded, each equal to the offline simulation) is
 # tested by tests/test_demo_unchanged.py, which runs the whole demo once.
+
+
+@pytest.mark.parametrize("value", ["999", "-1", "five"])
+def test_a_bad_domain_id_is_a_usage_error_naming_it(value: str,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(["demo", "--only", "graph", "--domain-id", value])
+    assert exit_info.value.code == 2
+    assert f"--domain-id {value!r} is invalid; expected an integer in 0..232" in \
+        capsys.readouterr().err

@@ -31,9 +31,10 @@ def test_demo_json_equals_the_tree_before_the_redesign(tmp_path: Path) -> None:
     """The whole demo, graph stage included: also the test of that stage (its three lock-step
     runs recorded, each equal to the offline simulation to 1e-12 m/s^2 below)."""
     pytest.importorskip("rclpy")
+    env = ros_env()  # this worker's own domain range: never one a test beside it uses
     out = subprocess.run([sys.executable, "-m", "mreseat", "demo", "--json", "--no-figures",
-                          "--bags", str(tmp_path)],
-                         env=ros_env(), cwd=ROOT, capture_output=True, text=True, timeout=300,
+                          "--bags", str(tmp_path), "--domain-id", env["ROS_DOMAIN_ID"]],
+                         env=env, cwd=ROOT, capture_output=True, text=True, timeout=300,
                          check=True).stdout
     rows = json.loads(out)
     bags = sorted(p.name.split("_")[1] for p in tmp_path.iterdir()

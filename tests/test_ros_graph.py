@@ -21,7 +21,15 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from _ros_harness import ROOT, launch, ros_env, start, state_stream_ends_with_the_marker, stop
+from _ros_harness import (
+    ROOT,
+    launch,
+    random_domain_id,
+    ros_env,
+    start,
+    state_stream_ends_with_the_marker,
+    stop,
+)
 
 from mreseat.bags import (
     ReplayConfig,
@@ -288,7 +296,8 @@ def test_run_default_graph_returns_the_recorded_bag(tmp_path: Path) -> None:
     """The entry point of ``mreseat demo``: run, return the bag, read it back."""
     from mreseat.launcher.demo import read_demo_bag, run_default_graph
 
-    bag = run_default_graph(tmp_path, controller="passive", duration_s=0.5, bag_name="demo")
+    bag = run_default_graph(tmp_path, controller="passive", duration_s=0.5, bag_name="demo",
+                            domain_id=random_domain_id())  # this worker's range
     assert bag == tmp_path / "demo"
     rec = read_demo_bag(bag)
     assert rec.time_s.size == 500

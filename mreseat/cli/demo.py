@@ -121,7 +121,7 @@ def _graph(args: argparse.Namespace) -> list[ComparisonRow]:
                 bar.refresh()
 
         bag = run_default_graph(args.bags, controller=name, duration_s=args.duration,
-                                seed=args.seed, on_progress=shown)
+                                seed=args.seed, on_progress=shown, domain_id=args.domain_id)
         recording = read_demo_bag(bag)
         args.recordings.append((bag, recording))
         iso = evaluate(recording.head_accel_m_per_s2, recording.fs_hz, "Wk")
@@ -181,6 +181,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help="where the graph stage records its bags (default: %(default)s)")
     parser.add_argument("--duration", type=float, default=10.0, metavar="S",
                         help="simulated seconds of each graph run (default: %(default)s)")
+    parser.add_argument("--domain-id", type=_domain_id, default=None, metavar="N",
+                        help="ROS_DOMAIN_ID of the graph runs (default: a random one in "
+                             "1..200, so the demo never meets another graph; a domain that "
+                             "another mreseat launch holds is drawn again)")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON list of all comparison rows")
     parser.add_argument("--tables", action="store_true",
@@ -191,6 +195,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--no-report", dest="report", action="store_const", const=False,
                         help="write no report")
     parser.set_defaults(func=command)
+
+
+def _domain_id(text: str) -> int:
+    """``--domain-id``: an integer in 0..232 (the ROS 2 range), else a usage error."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= 232:
+        msg = f"--domain-id {text!r} is invalid; expected an integer in 0..232"
+        raise argparse.ArgumentTypeError(msg)
+    return value
 
 
 def command(args: argparse.Namespace) -> int:
