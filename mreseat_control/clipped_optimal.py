@@ -267,6 +267,11 @@ class ClippedOptimalController:
         self._n_aug = seat.n_state
         self.reset()
 
+    @property
+    def augmented_state(self) -> NDArray[np.float64]:
+        """``X = [xi; w_Wk; r; h]`` after the last step (a view: copy it to keep it)."""
+        return self._x
+
     def reset(self) -> None:
         """Forget the observer's and the Wk filter's states."""
         self.observer.reset()

@@ -27,6 +27,7 @@ CONTROLLERS: dict[str, str] = {
     "stiffness-switching": "mreseat_control.stiffness_switching:StiffnessSwitchingController",
     "clipped-optimal": "mreseat_control.clipped_optimal:ClippedOptimalController",  # LQ + Eq. 5-19
     "predictive": "mreseat_control.predictive:PredictiveController",  # short-horizon MPC
+    "imitation": "mreseat_control.imitation.controller:ImitationController",  # learned
 }
 """Name -> ``"module:factory"``. Add one line per controller."""
 

@@ -22,6 +22,7 @@ __all__ = ["TRAIN_CHILDREN", "command_psofnn", "register", "register_psofnn"]
 
 TRAIN_CHILDREN: tuple[str, ...] = (
     "mreseat.cli.train:register_psofnn",
+    "mreseat.cli.train_imitation:register_imitation",
 )
 
 

@@ -64,6 +64,7 @@ EVALUATED_CONTROLLERS: tuple[EvaluatedController, ...] = (
     EvaluatedController("stiffness-switching", "stiffness-switching", True),
     EvaluatedController("clipped-optimal", "clipped-optimal", True),
     EvaluatedController("predictive", "predictive", True),
+    EvaluatedController("imitation", "imitation", True),
     EvaluatedController("best-constant", "best-constant", False),
     EvaluatedController(BOUND, "bound", False, costly=True),
     EvaluatedController(LIMIT, LIMIT, False, costly=True),
