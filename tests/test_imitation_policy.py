@@ -219,3 +219,27 @@ def test_bad_files_are_refused_with_the_reason(tmp_path: Path) -> None:
         ImitationController(output="half")
     with pytest.raises(ParameterError, match="targets range"):
         fit_network(np.zeros((3, 2)), np.array([0.0, 2.0, 1.0]))
+
+
+def test_fnn_design_matrix_is_the_reference_fnn_and_its_fit_recovers_known_weights() -> None:
+    """The thesis FNN's output is linear in its layer-5 weights: the design matrix times the
+    weights equals the layer-by-layer reference (Eq. 5-27), and the least-squares fit
+    recovers weights from that FNN's own outputs."""
+    from mreseat_control.fnn.parameters import FnnParameters, MembershipSets
+    from mreseat_control.fnn.reference import evaluate_layers
+    from mreseat_control.imitation.fnn_fit import fit_fnn_weights, fnn_design_matrix
+
+    rng = np.random.default_rng(0)
+    weights = (0.0, 0.3, 1.2, 0.5, 1.7, 0.9, 0.4)
+    params = FnnParameters(0.3, 0.02, weights)
+    a4 = np.r_[rng.normal(0.0, 0.5, 300), 1e3]  # the last one underflows every membership
+    v_r = np.r_[rng.normal(0.0, 0.03, 300), -1e3]
+    design = fnn_design_matrix(params, a4, v_r)
+    sets = MembershipSets.from_parameters(params)
+    reference = [evaluate_layers(sets, weights, x, y).output_a for x, y in zip(a4, v_r,
+                                                                                 strict=True)]
+    assert np.allclose(design @ np.array(weights), reference, rtol=0.0, atol=1e-12)
+    fit = fit_fnn_weights(0.3, 0.02, a4, v_r, design @ np.array(weights))
+    identifiable = [0, 1, 2, 4, 5, 6]  # ZO's centre is 0 A: its weight never acts
+    assert np.allclose(np.array(fit.params.output_weights)[identifiable],
+                       np.array(weights)[identifiable], rtol=0.0, atol=1e-4)

@@ -80,6 +80,11 @@ class ImitationFeatures:
         """Forget the estimator's states."""
         self.estimator.reset()
 
+    @property
+    def last(self) -> NDArray[np.float64]:
+        """The feature vector of the last :meth:`update` (a view)."""
+        return self._out
+
     def update(self, measurement: Measurement, dt_s: float) -> NDArray[np.float64]:
         """The feature vector of this step (a view: overwritten by the next call)."""
         est = self.estimator
