@@ -158,8 +158,9 @@ def test_packaged_policy_runs_in_simulate_within_range() -> None:
     result = simulate(make_excitation("noise", 0.5, 1000.0, 3), make_controller("imitation"),
                       SimulationConfig())
     commands = result.command_current_a[1:]
-    assert set(np.unique(commands)) <= {0.0, 2.0}
-    assert 0.0 < np.mean(commands) < 2.0
+    assert np.all((commands >= 0.0) & (commands <= 2.0))
+    assert policy.output == "continuous"  # the packaged recipe (docs/controllers.md)
+    assert np.ptp(commands) > 1.0  # it pulses
 
 
 def _with_future_changed(ex: FloorExcitation, k0: int) -> FloorExcitation:
@@ -243,3 +244,12 @@ def test_fnn_design_matrix_is_the_reference_fnn_and_its_fit_recovers_known_weigh
     identifiable = [0, 1, 2, 4, 5, 6]  # ZO's centre is 0 A: its weight never acts
     assert np.allclose(np.array(fit.params.output_weights)[identifiable],
                        np.array(weights)[identifiable], rtol=0.0, atol=1e-4)
+
+
+def test_train_cli_refuses_bad_usage_with_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
+    from mreseat.cli import main
+
+    assert main(["train", "imitation", "--jobs", "0"]) == 2
+    assert "--jobs=0" in capsys.readouterr().err
+    assert main(["train", "imitation", "--dagger-rounds", "-1"]) == 2
+    assert "dagger_rounds=-1" in capsys.readouterr().err

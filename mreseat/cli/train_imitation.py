@@ -15,6 +15,7 @@ import sys
 
 from tqdm import tqdm
 
+from mreseat_core.errors import ParameterError
 from mreseat_core.strict_json import strict_json
 
 __all__ = ["command_imitation", "register_imitation"]
@@ -40,8 +41,12 @@ def register_imitation(children: argparse._SubParsersAction) -> None:  # type: i
                         help="seed of the network's start (default: %(default)s)")
     parser.add_argument("--max-iter", type=int, default=500, metavar="N",
                         help="L-BFGS-B iterations (default: %(default)s)")
-    parser.add_argument("--output", choices=OUTPUT_MODES, default="on-off",
+    parser.add_argument("--output", choices=OUTPUT_MODES, default="continuous",
                         help="command mode of the policy (default: %(default)s)")
+    parser.add_argument("--dagger-rounds", type=int, default=2, metavar="N",
+                        help="DAgger rounds after the first fit (default: %(default)s)")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N",
+                        help="worker processes for the DAgger relabelling (default: 1)")
     parser.add_argument("--out", metavar="FILE", default="out/imitation.json",
                         help="policy file to write (default: %(default)s)")
     parser.add_argument("--json", action="store_true",
@@ -55,14 +60,19 @@ def command_imitation(args: argparse.Namespace) -> int:
     from mreseat_control.imitation.training import TrainingOptions, train_imitation
 
     options = TrainingOptions(hidden=args.hidden, l2=args.l2, seed=args.seed,
-                              max_iter=args.max_iter, output=args.output)
-    with tqdm(total=len(options.records) + 1, desc="imitation", file=sys.stderr,
+                              max_iter=args.max_iter, output=args.output,
+                              dagger_rounds=args.dagger_rounds)
+    if args.jobs < 1:
+        msg = f"--jobs={args.jobs!r} is out of range; expected >= 1"
+        raise ParameterError(msg)
+    steps = len(options.records) + 2 * options.dagger_rounds + 1
+    with tqdm(total=steps, desc="imitation", file=sys.stderr,
               disable=True if args.json else None) as bar:
         def progress(label: str) -> None:
             bar.set_postfix_str(label)
             bar.update(1)
 
-        policy = train_imitation(options, progress=progress)
+        policy = train_imitation(options, progress=progress, jobs=args.jobs)
     path = save_policy(args.out, policy)
     print(f"wrote {path}", file=sys.stderr)
     t = policy.training

@@ -59,11 +59,19 @@ class TrainingOptions:
     seed: int = 0
     """Seed of the network's random start."""
     max_iter: int = 500
-    output: str = "on-off"
+    output: str = "continuous"
+    dagger_rounds: int = 2
+    """DAgger rounds (:mod:`~mreseat_control.imitation.dagger`) after the first fit."""
+    dagger_records: tuple[tuple[str, int], ...] = DEFAULT_TRAINING_RECORDS[:8]
+    """Records the policy is run and relabelled on in each round (the sweep left out: its
+    20 s record costs as many re-solves as two others)."""
 
     def __post_init__(self) -> None:
         if not self.records:
             msg = "records is empty; expected at least one (case, seed) to train on"
+            raise ParameterError(msg)
+        if int(self.dagger_rounds) != self.dagger_rounds or self.dagger_rounds < 0:
+            msg = f"dagger_rounds={self.dagger_rounds!r} is out of range; expected >= 0"
             raise ParameterError(msg)
         if self.output not in OUTPUT_MODES:
             msg = f"output={self.output!r} is unknown; expected one of {OUTPUT_MODES}"
@@ -97,11 +105,41 @@ def fit_report(policy: ImitationPolicy, records: Sequence[RecordPairs]
     return [{"case": r.case, "seed": r.seed, **record_fit(policy, r)} for r in records]
 
 
-def train_imitation(options: TrainingOptions | None = None, *,
-                    progress: Callable[[str], None] | None = None) -> ImitationPolicy:
-    """Pairs, fit and provenance (module docstring); the same options give the same policy.
+def _fit(pairs: Sequence[RecordPairs], opts: TrainingOptions) -> Any:
+    features = np.concatenate([r.features for r in pairs])
+    targets = np.concatenate([r.targets for r in pairs])
+    weights = np.concatenate([np.full(r.currents_a.size, 1.0 / r.currents_a.size)
+                              for r in pairs])
+    return fit_network(features, targets, hidden=opts.hidden, l2=opts.l2, seed=opts.seed,
+                       max_iter=opts.max_iter, sample_weights=weights)
 
-    ``progress`` is called with a short label after each record's pairs and after the fit.
+
+def _relabel_one(name: str, seed: int, policy: ImitationPolicy) -> RecordPairs:
+    from mreseat_control.imitation.dagger import dagger_pairs
+
+    return dagger_pairs(_case(name), seed, policy)
+
+
+def _relabel(records: Sequence[tuple[str, int]], policy: ImitationPolicy, jobs: int
+             ) -> list[RecordPairs]:
+    """:func:`~mreseat_control.imitation.dagger.dagger_pairs` of every record, in order."""
+    if jobs <= 1:
+        return [_relabel_one(name, seed, policy) for name, seed in records]
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=int(jobs)) as pool:
+        futures = [pool.submit(_relabel_one, name, seed, policy) for name, seed in records]
+        return [f.result() for f in futures]
+
+
+def train_imitation(options: TrainingOptions | None = None, *,
+                    progress: Callable[[str], None] | None = None,
+                    jobs: int = 1) -> ImitationPolicy:
+    """Pairs, fit and provenance (module docstring); the same options give the same policy
+    (``jobs`` worker processes relabel the DAgger records; the result does not depend on it).
+
+    ``progress`` is called with a short label after each record's pairs, each fit and each
+    DAgger round.
     """
     from mreseat_control.optimal.cache import SOLVER_VERSION
 
@@ -112,16 +150,25 @@ def train_imitation(options: TrainingOptions | None = None, *,
         train.append(record_pairs(_case(name), seed))
         if progress is not None:
             progress(f"{name} / seed {seed}")
-    features = np.concatenate([r.features for r in train])
-    targets = np.concatenate([r.targets for r in train])
-    weights = np.concatenate([np.full(r.currents_a.size, 1.0 / r.currents_a.size)
-                              for r in train])
-    fit = fit_network(features, targets, hidden=opts.hidden, l2=opts.l2, seed=opts.seed,
-                      max_iter=opts.max_iter, sample_weights=weights)
-    if progress is not None:
-        progress("fit")
     feature_names = train[0].feature_names
-    policy = ImitationPolicy(fit.network, feature_names, output=opts.output)
+    pairs = list(train)
+    dagger_agreement: list[dict[str, Any]] = []
+    for round_index in range(int(opts.dagger_rounds) + 1):
+        fit = _fit(pairs, opts)
+        policy = ImitationPolicy(fit.network, feature_names, output=opts.output)
+        if progress is not None:
+            progress(f"fit {round_index}")
+        if round_index == opts.dagger_rounds:
+            break
+
+        for (name, seed), relabelled in zip(opts.dagger_records,
+                                            _relabel(opts.dagger_records, policy, jobs),
+                                            strict=True):
+            dagger_agreement.append({"round": round_index + 1, "case": name, "seed": seed,
+                                     **record_fit(policy, relabelled)})
+            pairs.append(relabelled)
+        if progress is not None:
+            progress(f"DAgger round {round_index + 1}")
     held = [record_pairs(_case(name), seed) for name, seed in opts.report_records]
     training: dict[str, Any] = {
         "method": ("behavioural cloning of the per-step semi-active limit: binary "
@@ -130,8 +177,13 @@ def train_imitation(options: TrainingOptions | None = None, *,
         "target": "mreseat_control.optimal.semi_active_limit (objective aw), " + SOLVER_VERSION,
         "feature_set": FEATURE_SET,
         "records": [{"case": n, "seed": s} for n, s in opts.records],
-        "n_pairs": int(targets.size),
+        "n_pairs": int(sum(r.currents_a.size for r in train)),
         "record_weighting": "equal per record",
+        "dagger_rounds": opts.dagger_rounds,
+        "dagger_records": [{"case": n, "seed": s} for n, s in opts.dagger_records]
+        if opts.dagger_rounds else [],
+        "dagger_policy_on_own_states": dagger_agreement,
+        "n_pairs_with_dagger": int(sum(r.currents_a.size for r in pairs)),
         "hidden": opts.hidden, "l2": opts.l2, "seed": opts.seed, "max_iter": opts.max_iter,
         "loss": fit.loss, "iterations": fit.iterations, "converged": fit.converged,
         "message": fit.message,
