@@ -10,10 +10,17 @@
 2. every record weighs the same in the loss (each sample ``1 / (n_records N_record)``): the
    2 s bump counts as much as the 20 s sweep, as every case counts once in the evaluation;
 3. :func:`~mreseat_control.imitation.network.fit_network` (L-BFGS-B, seeded start);
-4. the fit error on each training record and on the **report records** (held-out records
+4. ``dagger_rounds`` rounds of DAgger (:mod:`~mreseat_control.imitation.dagger`, default 2):
+   the policy runs in closed loop on the ``dagger_records``, the limit re-solved from the
+   states it visits labels them, the pairs join the others and the network is refitted from
+   the same seed (the agreement of each round's policy with those labels is kept);
+5. the fit error on each training record and on the **report records** (held-out records
    whose limits the evaluation also caches: seeds 100-102 of noise and bell412-noise, the
    0.4 s and 0.1 s bumps): on/off agreement ``(p > 0.5) == (I_limit > 1 A)`` and the rms
    current error of ``p I_max``, stored in the policy's provenance.
+
+The output mode (default ``"continuous"``: ``p I_max``) was chosen on tuning records
+(docs/controllers.md, "The learned policy").
 """
 
 from __future__ import annotations
