@@ -253,3 +253,25 @@ def test_train_cli_refuses_bad_usage_with_exit_2(capsys: pytest.CaptureFixture[s
     assert "--jobs=0" in capsys.readouterr().err
     assert main(["train", "imitation", "--dagger-rounds", "-1"]) == 2
     assert "dagger_rounds=-1" in capsys.readouterr().err
+
+
+def test_dagger_relabels_with_an_optimum_from_the_policys_own_state() -> None:
+    """One re-solve over a whole 0.3 s record from the state the policy starts in: the
+    labels, replayed through ``simulate``, beat the policy's own closed loop (the re-solve
+    optimises the real objective from the real state), and label every step in 0-2 A."""
+    from mreseat_control.bound import TrajectoryController
+    from mreseat_control.evaluation.cases import EvaluationCase
+    from mreseat_control.imitation.dagger import dagger_pairs
+    from mreseat_iso2631.digital import apply_weighting
+
+    def head_aw(controller: object) -> float:
+        run = simulate(ex, controller, SimulationConfig())  # type: ignore[arg-type]
+        return float(np.sqrt(np.mean(apply_weighting(run.head_accel_m_per_s2, 1000.0) ** 2)))
+
+    case = EvaluationCase("noise short", "noise", 0.3, (4,), False)
+    pairs = dagger_pairs(case, 4, load_policy(), resolve_every_s=0.3, horizon_s=0.3,
+                         max_iter=25)
+    ex = case.build_excitation(4)
+    assert pairs.features.shape == (ex.n_samples - 1, 42)
+    assert np.all((pairs.currents_a >= 0.0) & (pairs.currents_a <= 2.0))
+    assert head_aw(TrajectoryController(pairs.currents_a)) < head_aw(make_controller("imitation"))

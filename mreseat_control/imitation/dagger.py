@@ -74,8 +74,8 @@ def dagger_pairs(case: EvaluationCase, seed: int, policy: ImitationPolicy, *,
         a re-solve interval longer than the horizon.
     """
     from mreseat_control.optimal.adjoint import adjoint
-    from mreseat_control.optimal.forward import forward
-    from mreseat_control.optimal.objective import Objective
+    from mreseat_control.optimal.forward import Segment, forward
+    from mreseat_control.optimal.objective import Objective, PastSums
     from mreseat_control.optimal.problem import RecordProblem, applied_from_commands
     from mreseat_plant.simulation.run import simulate
 
@@ -107,12 +107,12 @@ def dagger_pairs(case: EvaluationCase, seed: int, policy: ImitationPolicy, *,
         stop = min(start + horizon, n_steps)
         segment = problem.segment(start, stop, z, coil_now)
 
-        def fun(x: NDArray[np.float64], seg: object = segment, window_past: object = past
-                ) -> tuple[float, NDArray[np.float64]]:
-            tape = forward(seg, np.clip(x, 0.0, top))  # type: ignore[arg-type]
-            value, gh, gm = obj.value_and_grad(window_past,  # type: ignore[arg-type]
-                                               tape.head_m_s2, tape.mean_current_a)
-            return value, adjoint(seg, tape, gh, gm)  # type: ignore[arg-type]
+        def fun(x: NDArray[np.float64], seg: Segment = segment,
+                window_past: PastSums = past) -> tuple[float, NDArray[np.float64]]:
+            tape = forward(seg, np.clip(x, 0.0, top))
+            value, gh, gm = obj.value_and_grad(window_past, tape.head_m_s2,
+                                               tape.mean_current_a)
+            return value, adjoint(seg, tape, gh, gm)
 
         x0 = applied[start:stop]
         res = scipy.optimize.minimize(fun, x0, jac=True, method="L-BFGS-B",
