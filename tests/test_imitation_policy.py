@@ -150,13 +150,13 @@ def test_saved_file_gives_the_fitted_model_and_the_controller_its_output(
         assert np.ptp(batch) > 0.0
 
 
-def test_packaged_policy_runs_in_simulate_within_range() -> None:
+def test_packaged_policy_runs_in_simulate_within_range(features: ImitationFeatures) -> None:
     policy = load_policy()
     assert default_policy_path().is_file()
     assert policy.training["records"]
     assert policy.training["fit_held_out"]
-    result = simulate(make_excitation("noise", 0.5, 1000.0, 3), make_controller("imitation"),
-                      SimulationConfig())
+    controller = make_controller("imitation", features=features)  # through the registry
+    result = simulate(make_excitation("noise", 0.5, 1000.0, 3), controller, SimulationConfig())
     commands = result.command_current_a[1:]
     assert np.all((commands >= 0.0) & (commands <= 2.0))
     assert policy.output == "continuous"  # the packaged recipe (docs/controllers.md)
@@ -255,7 +255,8 @@ def test_train_cli_refuses_bad_usage_with_exit_2(capsys: pytest.CaptureFixture[s
     assert "dagger_rounds=-1" in capsys.readouterr().err
 
 
-def test_dagger_relabels_with_an_optimum_from_the_policys_own_state() -> None:
+def test_dagger_relabels_with_an_optimum_from_the_policys_own_state(
+        features: ImitationFeatures) -> None:
     """One re-solve over a whole 0.3 s record from the state the policy starts in: the
     labels, replayed through ``simulate``, beat the policy's own closed loop (the re-solve
     optimises the real objective from the real state), and label every step in 0-2 A."""
@@ -274,4 +275,5 @@ def test_dagger_relabels_with_an_optimum_from_the_policys_own_state() -> None:
     ex = case.build_excitation(4)
     assert pairs.features.shape == (ex.n_samples - 1, 42)
     assert np.all((pairs.currents_a >= 0.0) & (pairs.currents_a <= 2.0))
-    assert head_aw(TrajectoryController(pairs.currents_a)) < head_aw(make_controller("imitation"))
+    own = ImitationController(features=features)
+    assert head_aw(TrajectoryController(pairs.currents_a)) < head_aw(own)
