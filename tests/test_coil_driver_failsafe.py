@@ -369,9 +369,11 @@ def test_lockstep_rejects_holds_and_ends_on_the_ramp(env: dict[str, str],
             while len(probe.currents) <= k:
                 assert time.monotonic() < deadline, f"no reply to command {k}"
                 probe.spin(0.01)
-        d = probe.wait_diag(lambda d: d.values.get("out_of_range_commands") == "1", 2.0)
+        # the first diagnostics that counts both rejected commands (one published between the
+        # 7.5 A and the NaN counts only the first: seen once under load)
+        d = probe.wait_diag(lambda d: d.values.get("rejected_commands") == "2", 2.0)
         assert d.level == WARN
-        assert (d.values["non_finite_commands"], d.values["rejected_commands"]) == ("1", "2")
+        assert (d.values["out_of_range_commands"], d.values["non_finite_commands"]) == ("1", "1")
         assert "watchdog_trips" not in d.values  # lock-step: no watchdog
         driver.send_signal(signal.SIGINT)
         deadline = time.monotonic() + 10.0

@@ -467,6 +467,11 @@ def _graph(tmp_path: Path, args: dict[str, Any], **kwargs: Any) -> Iterator[_Gra
         graph.close()
 
 
+ORPHAN_GONE_BOUND_S = 3.0
+"""Every node process of a SIGKILLed launcher is gone within this [s] (test bound; the 1 s
+target holds on idle cores, see the test's docstring)."""
+
+
 def _run_args(tmp_path: Path, time_mode: str, bag_name: str) -> dict[str, Any]:
     return {"controller": "skyhook", "duration_s": 600, "time_mode": time_mode,
             "bag_dir": tmp_path, "bag_name": bag_name}
@@ -479,21 +484,33 @@ def _run_args(tmp_path: Path, time_mode: str, bag_name: str) -> dict[str, Any]:
 # controller keeps commanding until it is gone
 @pytest.mark.parametrize("time_mode", ["realtime"])
 def test_sigkill_of_the_launcher_leaves_no_node_running(tmp_path: Path, time_mode: str) -> None:
-    """SIGKILL of ``mreseat launch`` mid-run: every node process is gone within 1 s (each
-    gets SIGTERM from the kernel, goes to its fail-safe and exits) and the bag is closed."""
+    """SIGKILL of ``mreseat launch`` mid-run: each node gets SIGTERM from the kernel, the
+    controller and the coil driver are in their fail-safe (0 A) within 1 s, every node process
+    is gone within ORPHAN_GONE_BOUND_S, and the bag is closed.
+
+    The exits themselves (DDS teardown of six processes at once) need CPU: 0.3-0.5 s on idle
+    cores (the 1 s target, docs/safety.md), over 1 s twice beside the other test worker; the
+    0 A does not wait for them."""
     with _graph(tmp_path, _run_args(tmp_path, time_mode, "orphaned"), monitor=True) as graph:
         nodes = graph.wait_running()
         watcher = _ExitWatcher(nodes)
-        killed_ns = time.monotonic_ns()
+        killed_ns, killed_wall_s = time.monotonic_ns(), time.time()
         os.kill(graph.launcher.pid, signal.SIGKILL)
-        gone_s = _gone_within(nodes, 1.0)
+        gone_s = _gone_within(nodes, ORPHAN_GONE_BOUND_S)
         left = {nodes[p] for p in nodes if _alive(p)}
         exits = watcher.join(2.0)
         graph.launcher.wait(5)
-        assert gone_s is not None, f"alive 1 s after the launcher's SIGKILL: {left}\n" + (
-            graph.stderr())
+        log = graph.stderr()
+        assert gone_s is not None, (
+            f"alive {ORPHAN_GONE_BOUND_S} s after the launcher's SIGKILL: {left}\n{log}")
         print(f"{time_mode}: launcher SIGKILL -> every node gone in {gone_s * 1e3:.0f} ms: "
               + ", ".join(f"{k} {(t - killed_ns) / 1e6:.0f}" for k, t in exits.items()))
+        for role in ("controller", "coil_driver"):
+            stamps = [float(line.split("] [", 2)[1]) for line in log.splitlines()
+                      if f"] [{role}]: fail-safe (the parent process" in line]
+            assert stamps, f"{role} logged no fail-safe after the launcher's death\n{log}"
+            print(f"{role}: fail-safe {1e3 * (stamps[0] - killed_wall_s):.0f} ms after the kill")
+            assert stamps[0] - killed_wall_s < 1.0, (role, stamps[0] - killed_wall_s)
     # the recorder closed the bag on its way out: metadata.yaml written
     assert (tmp_path / "orphaned" / "metadata.yaml").is_file()
 
