@@ -69,6 +69,7 @@ def _statuses(bag: Path, node: str) -> list[tuple[int, str, dict[str, str]]]:
     return out
 
 
+@pytest.mark.lockstep
 def test_a_1_8_a_driver_is_never_commanded_more_and_everyone_knows_its_limit(
         tmp_path: Path) -> None:
     run = _hil_run(tmp_path, "amp18", ["--max-current-a", str(LIMIT_A),
@@ -109,6 +110,7 @@ def test_a_1_8_a_driver_is_never_commanded_more_and_everyone_knows_its_limit(
     assert limits == [LIMIT_A]
 
 
+@pytest.mark.lockstep
 def test_a_driver_that_declares_nothing_is_warn_naming_the_topic(tmp_path: Path) -> None:
     run = _hil_run(tmp_path, "oldamp", [])  # the stand-in without --limit-topic
     summary = run["summary"]
