@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from numpy.typing import NDArray
+
 from mreseat_control.limits import COIL_MAX_CURRENT_A
 from mreseat_core.errors import ParameterError
-from mreseat_core.interfaces import Measurement
+from mreseat_core.interfaces import BatchMeasurement, Measurement
 
-__all__ = ["PassiveController"]
+__all__ = ["ConstantBatch", "PassiveController"]
 
 
 class PassiveController:
@@ -43,3 +46,22 @@ class PassiveController:
     def step(self, measurement: Measurement, dt_s: float) -> float:
         """The constant current [A]."""
         return self.constant_current_a
+
+    def batch_controller(self, n_plants: int) -> ConstantBatch:
+        """The vectorised form: ``current_a`` for each of ``n_plants`` plants."""
+        return ConstantBatch(self.constant_current_a, n_plants, self.name)
+
+
+class ConstantBatch:
+    """:class:`PassiveController` vectorised over ``n_plants`` plants."""
+
+    def __init__(self, current_a: float, n_plants: int, name: str) -> None:
+        self.name = name
+        self._command = np.full(int(n_plants), float(current_a))
+
+    def reset(self) -> None:
+        """Nothing to forget."""
+
+    def step(self, measurement: BatchMeasurement, dt_s: float) -> NDArray[np.float64]:
+        """The constant current of every plant [A]."""
+        return self._command.copy()

@@ -14,7 +14,8 @@ from collections.abc import Callable
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import Controller
 
-__all__ = ["CONTROLLERS", "controller_names", "controller_options", "make_controller"]
+__all__ = ["CONTROLLERS", "controller_factory", "controller_names", "controller_options",
+           "make_controller"]
 
 CONTROLLERS: dict[str, str] = {
     "passive": "mreseat_control.passive:PassiveController",  # option current_a [A]
@@ -47,6 +48,11 @@ def _factory(name: str) -> Callable[..., object]:
         msg = f"registry entry {target!r} is not callable"
         raise ParameterError(msg)
     return factory
+
+
+def controller_factory(name: str) -> Callable[..., object]:
+    """The factory of ``name`` (a class for most controllers), imported, not called."""
+    return _factory(name)
 
 
 def controller_options(name: str) -> tuple[str, ...]:

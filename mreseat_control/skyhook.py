@@ -27,7 +27,7 @@ from mreseat_control.limits import COIL_MAX_CURRENT_A
 from mreseat_core.errors import ParameterError
 from mreseat_core.interfaces import BatchMeasurement, Measurement
 
-__all__ = ["SkyhookController", "skyhook_on"]
+__all__ = ["SkyhookBatch", "SkyhookController", "skyhook_on"]
 
 
 def skyhook_on(seat_velocity_m_per_s: float, floor_velocity_m_per_s: float) -> bool:
@@ -76,3 +76,22 @@ class SkyhookController:
     def step_batch(self, measurement: BatchMeasurement, dt_s: float) -> NDArray[np.float64]:
         """Vectorised :meth:`step` over parallel plants [A]."""
         return np.asarray(self.switching_levels_a)[self.select_level(measurement)]
+
+    def batch_controller(self, n_plants: int) -> SkyhookBatch:
+        """The vectorised form (stateless: :meth:`step_batch` for any number of plants)."""
+        return SkyhookBatch(self)
+
+
+class SkyhookBatch:
+    """:class:`SkyhookController` as a :class:`~mreseat_core.interfaces.BatchController`."""
+
+    def __init__(self, rule: SkyhookController) -> None:
+        self.rule = rule
+        self.name = rule.name
+
+    def reset(self) -> None:
+        """Stateless: nothing to forget."""
+
+    def step(self, measurement: BatchMeasurement, dt_s: float) -> NDArray[np.float64]:
+        """Eq. 5-18 for every plant [A] (the same comparison as :meth:`SkyhookController.step`)."""
+        return self.rule.step_batch(measurement, dt_s)

@@ -32,11 +32,14 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from numpy.typing import NDArray
+
 from mreseat_core.errors import ParameterError
-from mreseat_core.interfaces import Measurement
+from mreseat_core.interfaces import BatchMeasurement, Measurement
 from mreseat_core.validation import require_non_negative, require_positive
 
-__all__ = ["MODES", "SIGNALS", "StiffnessSwitchingController"]
+__all__ = ["MODES", "SIGNALS", "StiffnessSwitchingBatch", "StiffnessSwitchingController"]
 
 MODES = ("away-high", "away-low")
 SIGNALS = ("mre", "seat")
@@ -96,3 +99,45 @@ class StiffnessSwitchingController:
             x = self._x_seat
         away = x * v > 0.0
         return self.high_current_a if away == self._away_high else self.low_current_a
+
+    def batch_controller(self, n_plants: int) -> StiffnessSwitchingBatch:
+        """The vectorised form over ``n_plants`` plants (its own state per plant)."""
+        return StiffnessSwitchingBatch(self, n_plants)
+
+
+class StiffnessSwitchingBatch:
+    """:class:`StiffnessSwitchingController` over ``n_plants`` plants, one state each.
+
+    The same float operations as :meth:`StiffnessSwitchingController.step`, elementwise
+    (numpy's ``*``, ``+``, ``-``, ``/`` and comparisons are the IEEE operations of Python's
+    floats), so every plant's command equals the scalar law's to the last bit.
+    """
+
+    def __init__(self, law: StiffnessSwitchingController, n_plants: int) -> None:
+        self.law = law
+        self.name = law.name
+        self.n_plants = int(n_plants)
+        high, low = law.high_current_a, law.low_current_a
+        # away == (mode == "away-high"): the high current when away (away-high), else low
+        self._away_a, self._back_a = (high, low) if law.mode == "away-high" else (low, high)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every plant's previous deflection and integrator state."""
+        self._prev: NDArray[np.float64] | None = None
+        self._x_seat = np.zeros(self.n_plants)
+
+    def step(self, measurement: BatchMeasurement, dt_s: float) -> NDArray[np.float64]:
+        """The high or low current of every plant [A]."""
+        law = self.law
+        if law.signal == "mre":
+            x = np.array(measurement.mre_deflection_m, dtype=float)
+            v = np.zeros_like(x) if self._prev is None else (x - self._prev) / dt_s
+            self._prev = x
+        else:
+            v = measurement.relative_velocity_m_per_s
+            decay = math.exp(-2.0 * math.pi * law.leak_hz * dt_s)
+            self._x_seat = decay * self._x_seat + v * dt_s
+            x = self._x_seat
+        away = x * v > 0.0
+        return np.where(away, self._away_a, self._back_a)

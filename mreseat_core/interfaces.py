@@ -32,7 +32,7 @@ from mreseat_core.records import positional_constructor
 
 __all__ = ["BatchController", "BatchMeasurement", "Controller", "Measurement",
            "OfflineStepController", "SplitStepController", "StepValues", "SwitchingController",
-           "measurement_factory"]
+           "VectorisedController", "measurement_factory"]
 
 StepValues = Callable[[float, float, float, float, float, float, float, float, float], float]
 """``f(time_s, head_accel, seat_accel, floor_accel, seat_velocity, floor_velocity,
@@ -169,4 +169,19 @@ class SwitchingController(Protocol):
 
     def select_level(self, measurement: BatchMeasurement) -> NDArray[np.intp]:
         """Index into ``switching_levels_a`` for every entry of ``measurement``."""
+        ...
+
+
+@runtime_checkable
+class VectorisedController(Protocol):
+    """A controller with an exact vectorised form, for cases run side by side.
+
+    ``batch_controller(n_plants)`` returns a :class:`BatchController` whose entry ``i``
+    returns exactly (the same float operations, to the last bit) what a reset copy of this
+    controller returns for plant ``i``'s measurements. ``mreseat sweep`` runs the cases of
+    such a controller together (``mreseat_plant.simulation.batch_cases``).
+    """
+
+    def batch_controller(self, n_plants: int) -> BatchController:
+        """The vectorised form for ``n_plants`` plants (reset)."""
         ...

@@ -1,7 +1,9 @@
 """Run a study's cases: in this process, on a local process pool, or on a Dask cluster.
 
 Cases go out in batches (``batch_size`` cases per task, :func:`run_batch`); each finished
-batch is written at once as a part file (:mod:`mreseat_study.table`). The executors:
+batch is written at once as a part file (:mod:`mreseat_study.table`). The cases that can
+run together on the vectorised batch engine are put in the same tasks
+(:mod:`mreseat_study.batched`). The executors:
 
 ``serial``
     one process, this one (``workers=1``);
@@ -31,6 +33,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 from mreseat_core.errors import ConfigError, ParameterError
+from mreseat_study.batched import order_for_batching
 from mreseat_study.cases import Case
 from mreseat_study.run_case import failed_rows, run_batch
 
@@ -53,20 +56,29 @@ def default_batch_size(n_cases: int, workers: int) -> int:
     return max(1, min(16, math.ceil(n_cases / max(1, 4 * workers))))
 
 
-def make_batches(cases: Sequence[Case], batch_size: int) -> list[Batch]:
-    """``cases`` cut into batches of ``batch_size`` (in study order)."""
+def make_batches(cases: Sequence[Case], batch_size: int, *,
+                 batched: bool = False) -> list[Batch]:
+    """``cases`` cut into batches of ``batch_size`` (in study order).
+
+    ``batched``: the cases that may run together on the batch engine are put next to each
+    other first (:func:`~mreseat_study.batched.order_for_batching`), so that a task holds
+    them together.
+    """
     if batch_size < 1:
         msg = f"batch_size={batch_size!r} is out of range; expected an integer >= 1"
         raise ParameterError(msg)
-    return [Batch(tuple(cases[i:i + batch_size])) for i in range(0, len(cases), batch_size)]
+    ordered = order_for_batching(cases) if batched else list(cases)
+    return [Batch(tuple(ordered[i:i + batch_size])) for i in range(0, len(ordered), batch_size)]
 
 
-def _serial(batches: Sequence[Batch], version: str, study: str) -> Iterator[Rows]:
+def _serial(batches: Sequence[Batch], version: str, study: str,
+            batched: bool) -> Iterator[Rows]:
     for batch in batches:
-        yield run_batch(batch.cases, version, study)
+        yield run_batch(batch.cases, version, study, batched=batched)
 
 
-def _pool(batches: Sequence[Batch], version: str, study: str, workers: int) -> Iterator[Rows]:
+def _pool(batches: Sequence[Batch], version: str, study: str, workers: int,
+          batched: bool) -> Iterator[Rows]:
     """The pool; batches lost with a broken pool are retried once, each in a pool of its own.
 
     A dying worker breaks the whole pool, so every batch in flight fails with it; running
@@ -76,7 +88,8 @@ def _pool(batches: Sequence[Batch], version: str, study: str, workers: int) -> I
     broken: list[Batch] = []
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures: dict[Future[Rows], Batch] = {
-            pool.submit(run_batch, b.cases, version, study): b for b in batches}
+            pool.submit(run_batch, b.cases, version, study, batched=batched): b
+            for b in batches}
         for future in as_completed(futures):
             try:
                 yield future.result()
@@ -85,14 +98,15 @@ def _pool(batches: Sequence[Batch], version: str, study: str, workers: int) -> I
     for batch in sorted(broken, key=lambda b: b.cases[0].index):
         try:
             with ProcessPoolExecutor(max_workers=1) as alone:
-                yield alone.submit(run_batch, batch.cases, version, study).result()
+                yield alone.submit(run_batch, batch.cases, version, study,
+                                   batched=batched).result()
         except (BrokenProcessPool, OSError, RuntimeError) as err:
             yield failed_rows(batch.cases, version, study,
                               f"worker failed twice: {type(err).__name__}: {err}")
 
 
 def _dask(batches: Sequence[Batch], version: str, study: str, workers: int,
-          scheduler: str | None) -> Iterator[Rows]:
+          scheduler: str | None, batched: bool) -> Iterator[Rows]:
     from distributed import Client, LocalCluster
     from distributed import as_completed as dask_completed
 
@@ -115,8 +129,8 @@ def _dask(batches: Sequence[Batch], version: str, study: str, workers: int,
                    "expected tcp://HOST:PORT of a running `dask scheduler`")
             raise ConfigError(msg) from err
     try:
-        futures = {client.submit(run_batch, b.cases, version, study, retries=1, pure=False): b
-                   for b in batches}
+        futures = {client.submit(run_batch, b.cases, version, study, batched=batched,
+                                 retries=1, pure=False): b for b in batches}
         for future in dask_completed(futures):  # type: ignore[no-untyped-call]
             batch = futures[future]
             try:
@@ -132,17 +146,20 @@ def _dask(batches: Sequence[Batch], version: str, study: str, workers: int,
 
 def run_batches(batches: Sequence[Batch], *, executor: str, workers: int, version: str,
                 study_sha256: str, scheduler: str | None = None,
-                on_rows: Callable[[Rows], None]) -> None:
-    """Run every batch; ``on_rows`` gets each finished batch's rows as soon as it is done."""
+                on_rows: Callable[[Rows], None], batched: bool = True) -> None:
+    """Run every batch; ``on_rows`` gets each finished batch's rows as soon as it is done.
+
+    ``batched``: see :func:`~mreseat_study.run_case.run_batch`.
+    """
     if executor not in EXECUTORS:
         msg = f"executor={executor!r} is unknown; expected one of {EXECUTORS}"
         raise ParameterError(msg)
     if executor == "serial":
-        stream = _serial(batches, version, study_sha256)
+        stream = _serial(batches, version, study_sha256, batched)
     elif executor == "pool":
-        stream = _pool(batches, version, study_sha256, workers)
+        stream = _pool(batches, version, study_sha256, workers, batched)
     else:
-        stream = _dask(batches, version, study_sha256, workers, scheduler)
+        stream = _dask(batches, version, study_sha256, workers, scheduler, batched)
     for rows in stream:
         on_rows(rows)
 

@@ -3,7 +3,8 @@
 A case that raises is run once more (a transient fault: a killed pool, memory); a second
 failure gives a *failed row*: every input, ``status = "failed"``, the error, no metrics.
 :func:`run_batch` is the task that every executor (one process, the process pool, Dask)
-runs, so a row depends only on its case, not on where it ran.
+runs, so a row depends only on its case, not on where it ran; the cases of a task that can
+run together run on the vectorised batch engine (:mod:`mreseat_study.batched`).
 """
 
 from __future__ import annotations
@@ -18,10 +19,11 @@ import numpy as np
 from mreseat_iso2631.streaming import StreamingEvaluator
 from mreseat_plant.simulation.results import SimulationResult
 from mreseat_plant.simulation.run import simulate
+from mreseat_study.batched import run_groups
 from mreseat_study.build import build_inputs
 from mreseat_study.cases import Case
 
-__all__ = ["METRIC_COLUMNS", "failed_rows", "row_metrics", "run_batch", "run_case"]
+__all__ = ["METRIC_COLUMNS", "batched_row", "failed_rows", "row_metrics", "run_batch", "run_case"]
 
 METRIC_COLUMNS = ("head_aw_m_s2", "head_mtvv_m_s2", "head_vdv_m_s175", "head_crest_factor",
                   "head_rms_m_s2", "head_peak_m_s2", "mre_strain_peak", "mean_current_a",
@@ -63,14 +65,17 @@ def row_metrics(result: SimulationResult, discard_s: float = 0.0) -> dict[str, o
     }
 
 
-def _attempt(case: Case) -> dict[str, object]:
-    values = case.values
-    inputs = build_inputs(values, case.controller_options)
-    result = simulate(inputs.excitation, inputs.controller, inputs.config, plant=inputs.plant)
-    metrics = row_metrics(result, float(values.get("discard_s") or 0.0))  # type: ignore[arg-type]
-    metrics["controller_name"] = inputs.controller.name
+def _metrics(case: Case, result: SimulationResult, controller_name: str) -> dict[str, object]:
+    metrics = row_metrics(result, float(case.values.get("discard_s") or 0.0))  # type: ignore[arg-type]
+    metrics["controller_name"] = controller_name
     metrics["engine"] = result.engine
     return metrics
+
+
+def _attempt(case: Case) -> dict[str, object]:
+    inputs = build_inputs(case.values, case.controller_options)
+    result = simulate(inputs.excitation, inputs.controller, inputs.config, plant=inputs.plant)
+    return _metrics(case, result, inputs.controller.name)
 
 
 def _base_row(case: Case, code_version: str, study_sha256: str) -> dict[str, object]:
@@ -104,10 +109,28 @@ def run_case(case: Case, code_version: str, study_sha256: str = "") -> dict[str,
     return row
 
 
-def run_batch(cases: Sequence[Case], code_version: str,
-              study_sha256: str = "") -> list[dict[str, object]]:
-    """The rows of a batch of cases (one executor task)."""
-    return [run_case(case, code_version, study_sha256) for case in cases]
+def batched_row(case: Case, result: SimulationResult, code_version: str,
+                study_sha256: str = "") -> dict[str, object]:
+    """The row of a case run on the batch engine (``run_time_s`` is set by the caller)."""
+    row = _base_row(case, code_version, study_sha256)
+    row.update(_metrics(case, result, result.controller))
+    row.update(status="ok", error="", attempts=1)
+    return row
+
+
+def run_batch(cases: Sequence[Case], code_version: str, study_sha256: str = "", *,
+              batched: bool = True) -> list[dict[str, object]]:
+    """The rows of a batch of cases (one executor task), in ``case_index`` order.
+
+    ``batched``: the cases that can run together run on the vectorised batch engine
+    (:mod:`mreseat_study.batched`; the same rows bit for bit outside ``run_time_s``), the
+    rest one at a time; False: every case one at a time.
+    """
+    if not batched:
+        return [run_case(case, code_version, study_sha256) for case in cases]
+    return run_groups(
+        cases, row_of=lambda case, result: batched_row(case, result, code_version, study_sha256),
+        single=lambda case: run_case(case, code_version, study_sha256))
 
 
 def failed_rows(cases: Sequence[Case], code_version: str, study_sha256: str,

@@ -93,10 +93,12 @@ def _manifest(out_dir: Path, study: Study, resume: bool) -> None:
 def run_study(study: Study, out_dir: str | Path, *, executor: str = "pool",
               workers: int | None = None, scheduler: str | None = None, resume: bool = False,
               fmt: str = "parquet", batch_size: int | None = None, progress: bool = False,
-              limit: int | None = None) -> SweepOutcome:
+              limit: int | None = None, batched: bool = True) -> SweepOutcome:
     """Run ``study`` into ``out_dir`` (see the module docstring and :mod:`.engine`).
 
     ``limit`` runs at most that many of the missing cases (then stops, resumable).
+    ``batched``: the cases that can run together run on the vectorised batch engine
+    (:mod:`mreseat_study.batched`, the same rows); False: every case alone.
     """
     if fmt not in FORMATS:
         msg = f"format={fmt!r} is unknown; expected one of {FORMATS}"
@@ -116,7 +118,7 @@ def run_study(study: Study, out_dir: str | Path, *, executor: str = "pool",
         executor = "serial"
     version = code_version()
     size = batch_size or default_batch_size(len(todo), n_workers)
-    batches = make_batches(todo, size)
+    batches = make_batches(todo, size, batched=batched)
     bar = None
     if progress and todo:
         from tqdm import tqdm
@@ -137,7 +139,8 @@ def run_study(study: Study, out_dir: str | Path, *, executor: str = "pool",
 
     try:
         run_batches(batches, executor=executor, workers=n_workers, version=version,
-                    study_sha256=study.source_sha256, scheduler=scheduler, on_rows=on_rows)
+                    study_sha256=study.source_sha256, scheduler=scheduler, on_rows=on_rows,
+                    batched=batched)
     finally:
         if bar is not None:
             bar.close()
