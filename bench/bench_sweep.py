@@ -4,9 +4,22 @@ Measured side by side in one run (``python bench/bench_sweep.py [--json] [--only
 
 ``throughput``
     runs per second of a study of 10 s runs (Bell-412 + noise, skyhook and stiffness switching,
-    24 cases) in one process, on the process pool of every core and on a 2-worker Dask
-    ``LocalCluster`` (cluster start-up timed apart). Target: each parallel path keeps >= 80 %
-    of the one-process speed per worker.
+    24 cases) on the one-case-at-a-time path (``batched=False``, as before the batch path) in
+    one process, on the process pool of every core and on a 2-worker Dask ``LocalCluster``
+    (cluster start-up timed apart). Target: each parallel path keeps >= 80 % of the
+    one-process speed per worker.
+``batched``
+    the vectorised batch path (:mod:`mreseat_study.batched`) on a study it applies to (10 s
+    stiffness-switching runs, 4 occupant masses x 8 seeds = 32 cases, 16 per task): runs/s in
+    one process batched against one process unbatched, then the batched path over the
+    process pool and over a 2-worker LocalCluster (one 16-case group per worker). Target: >=
+    80 % of the batched one-process speed per worker.
+``ceiling``
+    what this machine allows at all: the same pure CPU work (a Python loop; small numpy
+    operations like a simulation step) in 1 process, then in 2 processes at once; the
+    per-process speed of the pair against the single one is the ceiling of any per-core
+    efficiency here. Beside it: the topology (``lscpu`` threads per core, ``/proc/cpuinfo``
+    siblings and cores) and the steal share of ``/proc/stat`` over the measurement.
 ``dask``
     the overhead of one Dask task (empty batches through the same ``run_batch``), and the task
     size (cases per task) that brings it under 5 % of the work, from the measured per-run cost.
@@ -41,6 +54,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bench.machine import cpu_times, steal_share  # noqa: E402
 from bench.result_table import ResultTable  # noqa: E402
 from mreseat_study.cases import generate_cases  # noqa: E402
 from mreseat_study.engine import local_cores, make_batches, run_batches  # noqa: E402
@@ -59,11 +73,12 @@ def _study(n_seeds: int) -> object:
                                  "controller": ["skyhook", "stiffness-switching"]}})
 
 
-def _time_executor(cases: list[object], executor: str, workers: int, batch: int) -> float:
-    batches = make_batches(cases, batch)  # type: ignore[arg-type]
+def _time_executor(cases: list[object], executor: str, workers: int, batch: int, *,
+                   batched: bool = False) -> float:
+    batches = make_batches(cases, batch, batched=batched)  # type: ignore[arg-type]
     start = time.perf_counter()
     run_batches(batches, executor=executor, workers=workers, version="bench",
-                study_sha256="", on_rows=lambda rows: None)
+                study_sha256="", on_rows=lambda rows: None, batched=batched)
     return time.perf_counter() - start
 
 
@@ -78,7 +93,7 @@ def _local_cluster() -> tuple[object, object]:
     return cluster, Client(cluster)
 
 
-def _dask_run(cases: list[object], batch: int) -> tuple[float, float]:
+def _dask_run(cases: list[object], batch: int, *, batched: bool = False) -> tuple[float, float]:
     """(cluster start-up [s], the batches' wall time on it [s])."""
     from distributed import as_completed
 
@@ -87,8 +102,9 @@ def _dask_run(cases: list[object], batch: int) -> tuple[float, float]:
     t_start = time.perf_counter() - start
     try:
         start = time.perf_counter()
-        futures = [client.submit(run_batch, b.cases, "bench", "", pure=False)  # type: ignore[attr-defined]
-                   for b in make_batches(cases, batch)]  # type: ignore[arg-type]
+        futures = [client.submit(run_batch, b.cases, "bench", "", batched=batched,  # type: ignore[attr-defined]
+                                 pure=False)
+                   for b in make_batches(cases, batch, batched=batched)]  # type: ignore[arg-type]
         for future in as_completed(futures):
             future.result()
         return t_start, time.perf_counter() - start
@@ -121,6 +137,128 @@ def throughput(table: ResultTable, info: dict[str, float]) -> None:
               eff_pool >= EFFICIENCY_TARGET)
     table.row("Dask speed per worker / one process", eff_dask, "-", ">= 0.8",
               eff_dask >= EFFICIENCY_TARGET)
+
+
+def _batched_study() -> object:
+    return parse_study({"schema": "mreseat-study", "schema_version": 1, "name": "bench-batch",
+                        "fixed": {"excitation": "bell412-noise", "duration_s": 10.0},
+                        "baseline": False,
+                        "axes": {"occupant_mass_kg": [50.0, 65.0, 80.0, 100.0],
+                                 "seed": list(range(8)),
+                                 "controller": ["stiffness-switching"]}})
+
+
+def batched(table: ResultTable, info: dict[str, float]) -> None:
+    cases = generate_cases(_batched_study())  # type: ignore[arg-type]
+    n = len(cases)
+    cores = local_cores()
+    per_task = 16
+    # warm the four plants' levels (both paths use the same cached plants)
+    _time_executor(cases[:8], "serial", 1, 8, batched=True)
+    t_one = _time_executor(cases, "serial", 1, per_task, batched=False)
+    t_batch = _time_executor(cases, "serial", 1, per_task, batched=True)
+    t_pool = _time_executor(cases, "pool", cores, per_task, batched=True)
+    _, t_dask = _dask_run(cases, per_task, batched=True)
+    rate_one, rate_batch = n / t_one, n / t_batch
+    rate_pool, rate_dask = n / t_pool, n / t_dask
+    info["batched_per_run_s"] = t_batch / n
+    table.row("batch path: 10 s runs/s, one process, one case at a time", rate_one, "runs/s",
+              "-", None)
+    table.row(f"batch path: 10 s runs/s, one process, batched ({per_task} per group)",
+              rate_batch, "runs/s", "-", None)
+    table.row("batch path: batched / one case at a time, one process", rate_batch / rate_one,
+              "-", "-", None)
+    table.row(f"batch path: 10 s runs/s, process pool ({cores} workers), batched", rate_pool,
+              "runs/s", "-", None)
+    table.row("batch path: 10 s runs/s, Dask 2 workers, batched", rate_dask, "runs/s", "-",
+              None)
+    eff_pool = rate_pool / (cores * rate_batch)
+    eff_dask = rate_dask / (2 * rate_batch)
+    table.row("batch path: pool speed per worker / one process batched", eff_pool, "-",
+              ">= 0.8", eff_pool >= EFFICIENCY_TARGET)
+    table.row("batch path: Dask speed per worker / one process batched", eff_dask, "-",
+              ">= 0.8", eff_dask >= EFFICIENCY_TARGET)
+
+
+def _python_work(n: int) -> float:
+    total = 0.0
+    for i in range(n):
+        total += (i % 7) * 0.5 - (i % 3)
+    return total
+
+
+def _numpy_work(n: int) -> float:
+    rng = np.random.default_rng(0)
+    matrix = rng.standard_normal((16, 2, 14, 16)) * 0.05
+    w = rng.standard_normal((16, 16))
+    rows = np.arange(16)
+    slots = np.zeros(16, dtype=np.intp)
+    for _ in range(n):
+        out = np.matmul(matrix[rows, slots], w[:, :, None])[:, :, 0]
+        w[:, :14] = np.clip(out, -1.0, 1.0)
+    return float(w.sum())
+
+
+def _timed(work: str, n: int, start_at: float, results: object) -> None:
+    while time.time() < start_at:
+        time.sleep(0.001)
+    t0 = time.perf_counter()
+    (_python_work if work == "python" else _numpy_work)(n)
+    results.put(time.perf_counter() - t0)  # type: ignore[attr-defined]
+
+
+def _pair_time(work: str, n: int, processes: int) -> float:
+    """Mean wall time of ``processes`` forked processes doing the work at once [s]."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+    start_at = time.time() + 0.3
+    procs = [ctx.Process(target=_timed, args=(work, n, start_at, queue))
+             for _ in range(processes)]
+    for proc in procs:
+        proc.start()
+    times = [queue.get(timeout=600.0) for _ in procs]
+    for proc in procs:
+        proc.join()
+    return sum(times) / len(times)
+
+
+def _topology() -> tuple[float, float, float]:
+    """(lscpu threads per core, /proc/cpuinfo siblings, cpu cores) (nan where unknown)."""
+    threads = float("nan")
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            if line.startswith("Thread(s) per core:"):
+                threads = float(line.split(":")[1])
+    except (OSError, subprocess.SubprocessError, ValueError):
+        pass
+    siblings = cores = float("nan")
+    with open("/proc/cpuinfo") as f:
+        for line in f:
+            if line.startswith("siblings"):
+                siblings = float(line.split(":")[1])
+            elif line.startswith("cpu cores"):
+                cores = float(line.split(":")[1])
+    return threads, siblings, cores
+
+
+def ceiling(table: ResultTable) -> None:
+    threads, siblings, cores = _topology()
+    table.row("lscpu threads per core", threads, "-", "-", None)
+    table.row("/proc/cpuinfo siblings per package", siblings, "-", "-", None)
+    table.row("/proc/cpuinfo cpu cores per package", cores, "-", "-", None)
+    before = cpu_times()
+    for work, n in (("python", 6_000_000), ("numpy", 40_000)):
+        one = min(_pair_time(work, n, 1) for _ in range(2))
+        two = min(_pair_time(work, n, 2) for _ in range(2))
+        table.row(f"ceiling: {work} work, 1 process", one, "s", "-", None)
+        table.row(f"ceiling: {work} work, each of 2 processes at once", two, "s", "-", None)
+        table.row(f"ceiling: {work} work, speed per process, 2 vs 1", one / two, "-", "-",
+                  None)
+    table.row("steal share of /proc/stat over the ceiling runs", steal_share(before, cpu_times()),
+              "-", "-", None)
 
 
 def dask_overhead(table: ResultTable, info: dict[str, float]) -> None:
@@ -221,15 +359,21 @@ def projection(table: ResultTable, info: dict[str, float]) -> None:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true")
-    parser.add_argument("--only", choices=("throughput", "dask", "memory", "projection"))
+    parser.add_argument("--only", choices=("throughput", "batched", "ceiling", "dask", "memory",
+                                           "projection"))
     parser.add_argument("--long", action="store_true", help="also the 2-hour records")
     args = parser.parse_args()
     table = ResultTable()
     info: dict[str, float] = {}
     load = os.getloadavg()[0]
     table.row("load average at start (1 min)", load, "-", "-", None)
+    before = cpu_times()
+    if args.only in (None, "ceiling"):
+        ceiling(table)
     if args.only in (None, "throughput", "projection"):
         throughput(table, info)
+    if args.only in (None, "batched"):
+        batched(table, info)
     if args.only in (None, "dask", "projection"):
         dask_overhead(table, info)
     if args.only in (None, "projection"):
@@ -237,6 +381,9 @@ def main() -> int:
     if args.only in (None, "memory"):
         memory(table, args.long)
     resource.getrusage(resource.RUSAGE_SELF)
+    table.row("steal share of /proc/stat over the whole run", steal_share(before, cpu_times()),
+              "-", "-", None)
+    table.row("load average at end (1 min)", os.getloadavg()[0], "-", "-", None)
     return table.report(as_json=args.json)
 
 
