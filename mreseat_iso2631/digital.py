@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.signal as sig
@@ -120,6 +121,12 @@ def digital_sos(name: str, fs_hz: float) -> NDArray[np.float64]:
         Unknown weighting or a sample rate below the limit.
     """
     fs = _check_fs(name, fs_hz)
+    return _sos(name, fs).copy()
+
+
+@lru_cache(maxsize=64)
+def _sos(name: str, fs: float) -> NDArray[np.float64]:
+    """The design of :func:`digital_sos`, once per weighting and rate (a copy is handed out)."""
     return np.vstack([_bilinear_prewarped(stage, fs) for stage in analog_stages(name)])
 
 

@@ -25,6 +25,7 @@ Readings (docs/studies.md):
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from functools import lru_cache
@@ -50,7 +51,7 @@ from mreseat_plant.excitation.profiles import (
 )
 from mreseat_plant.models.human import HumanParameters
 from mreseat_plant.models.seat import MreSeatParameters, mre_seat_model
-from mreseat_plant.mre.isolator import default_isolator_path, load_isolator_file
+from mreseat_plant.mre.isolator import IsolatorFile, default_isolator_path, load_isolator_file
 from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
 from mreseat_plant.simulation.plant import DiscretePlant
 
@@ -130,10 +131,25 @@ def occupant_parameters(values: Mapping[str, object]) -> HumanParameters:
 
 
 @lru_cache(maxsize=32)
+def _isolator_file(path: str, mtime_ns: int, size: int) -> IsolatorFile:
+    return load_isolator_file(path)
+
+
+def _load_isolator(path: str) -> IsolatorFile:
+    """The isolator file, parsed once per process while it is unchanged (a YAML parse costs
+    about as much as a 2 s run's simulation)."""
+    try:
+        stat = os.stat(path)
+    except OSError:
+        return load_isolator_file(path)  # raises the ConfigError naming the file
+    return _isolator_file(path, stat.st_mtime_ns, stat.st_size)
+
+
+@lru_cache(maxsize=32)
 def _plant(human: HumanParameters, seat: MreSeatParameters, isolator_path: str, dt_s: float,
            discretisation: str, current_resolution_a: float,
            freq_resolution_hz: float) -> DiscretePlant:
-    isolator = load_isolator_file(isolator_path).isolator
+    isolator = _load_isolator(isolator_path).isolator
     return DiscretePlant(mre_seat_model(0.0, 0.0, seat=seat, human=human), isolator,
                          dt_s=dt_s, discretisation=discretisation,
                          current_resolution_a=current_resolution_a,
@@ -151,7 +167,7 @@ def build_plant(values: Mapping[str, object], config: SimulationConfig) -> Discr
         return default_plant_for(config, dt)
     isolator_path = values.get("isolator_file")
     path = isolator_path if isinstance(isolator_path, str) else str(default_isolator_path())
-    seat = load_isolator_file(path).seat
+    seat = _load_isolator(path).seat
     springs = {"parallel_stiffness_n_per_m": values.get("parallel_stiffness_n_per_m"),
                "series_stiffness_n_per_m": values.get("series_stiffness_n_per_m"),
                "seat_mass_kg": values.get("seat_mass_kg")}

@@ -169,6 +169,7 @@ def simulate_cases(excitations: Sequence[FloorExcitation], plants: Sequence[Disc
     coil_now = np.full(n_p, init)
     rows = np.arange(n_p)
     slot_of_key = levels.slot_of_key
+    smallest = np.minimum.reduce  # the ufunc itself: ndarray.min's wrappers cost more than it
     no_delay = np.full(n_p, init)
     controller.reset()
     step = controller.step
@@ -187,7 +188,7 @@ def simulate_cases(excitations: Sequence[FloorExcitation], plants: Sequence[Disc
         key = np.rint(coil_now / res).astype(np.intp)
         keys[k + 1] = key
         slots = slot_of_key[key]
-        if slots.min() < 0:
+        if smallest(slots) < 0:
             slots = levels.slots(key)  # new levels (reallocates levels.steps)
         w[:, n2 + 2] = x0s[k + 1]
         w[:, n2 + 3] = v0s[k + 1]
