@@ -13,8 +13,8 @@ case is run in a group when the one-case path would run it on the lean engine to
 2. ``choose_engine("auto", ...)`` picks the lean engine for it (ideal coil, fixed MRE
    frequency, no constant or switching special case);
 3. it shares the group key of :func:`group_hint` (controller, options, record length,
-   rate, discretisation) and the plant's :func:`plant_signature` with at least one other
-   case of the task.
+   rate, discretisation) and the plant's :func:`plant_signature` with at least
+   :data:`MIN_GROUP_CASES` - 1 other cases of the task (fewer run faster one at a time).
 
 Everything else, and any group whose batched run or metrics raise, runs one case at a time
 (:func:`~mreseat_study.run_case.run_case`, with its retry), so a row does not depend on
@@ -43,9 +43,16 @@ from mreseat_plant.simulation.run import choose_engine
 from mreseat_study.build import RunInputs, build_controller, build_excitation, build_plant
 from mreseat_study.cases import Case
 
-__all__ = ["Group", "group_hint", "order_for_batching", "plan_groups", "run_groups"]
+__all__ = ["MIN_GROUP_CASES", "Group", "group_hint", "order_for_batching", "plan_groups",
+           "run_groups"]
 
 Rows = list[dict[str, object]]
+
+MIN_GROUP_CASES = 10
+"""Fewest cases a group runs with on the batch engine; fewer run alone. A step of the batch
+loop costs about as much as 7-9 lean steps plus a little per case (numpy's per-call overhead
+on small arrays), so below about 9 cases one at a time is faster (measured on 10 s
+stiffness-switching runs, docs/studies.md)."""
 
 
 @lru_cache(maxsize=64)
@@ -90,12 +97,15 @@ def order_for_batching(cases: Sequence[Case]) -> list[Case]:
     return [cases[position] for _, position in sorted(ranks)]
 
 
-def plan_groups(cases: Sequence[Case]) -> tuple[list[list[Case]], list[Case]]:
+def plan_groups(cases: Sequence[Case],
+                min_group: int = MIN_GROUP_CASES) -> tuple[list[list[Case]], list[Case]]:
     """``(groups, singles)``: the cases of one task that may run together, and the others.
 
-    A group has at least two cases of one :func:`group_hint` (in task order); the engine
-    check (the lean engine, equal plant signatures) is made when the group runs.
+    A group has at least ``min_group`` (>= 2) cases of one :func:`group_hint` (in task
+    order); the engine check (the lean engine, equal plant signatures) is made when the
+    group runs.
     """
+    least = max(2, int(min_group))
     by_hint: dict[tuple[object, ...], list[Case]] = {}
     singles: list[Case] = []
     for case in cases:
@@ -106,7 +116,7 @@ def plan_groups(cases: Sequence[Case]) -> tuple[list[list[Case]], list[Case]]:
             by_hint.setdefault(hint, []).append(case)
     groups = []
     for members in by_hint.values():
-        if len(members) >= 2:
+        if len(members) >= least:
             groups.append(members)
         else:
             singles.extend(members)
@@ -139,7 +149,7 @@ def _candidate(case: Case) -> RunInputs | None:
     return RunInputs(excitation, plant, config, controller)
 
 
-def _split(cases: Sequence[Case]) -> tuple[list[Group], list[Case]]:
+def _split(cases: Sequence[Case], least: int) -> tuple[list[Group], list[Case]]:
     """The cases that pass :func:`_candidate`, grouped by config, plant signature, length."""
     keyed: dict[tuple[object, ...], list[tuple[Case, RunInputs]]] = {}
     rest: list[Case] = []
@@ -152,7 +162,7 @@ def _split(cases: Sequence[Case]) -> tuple[list[Group], list[Case]]:
         keyed.setdefault(key, []).append((case, inputs))
     groups = []
     for members in keyed.values():
-        if len(members) >= 2:
+        if len(members) >= least:
             groups.append(Group(tuple(c for c, _ in members), tuple(i for _, i in members)))
         else:
             rest.extend(c for c, _ in members)
@@ -172,19 +182,21 @@ def _run_group(group: Group) -> list[SimulationResult]:
 
 def run_groups(cases: Sequence[Case], *,
                row_of: Callable[[Case, SimulationResult], dict[str, object]],
-               single: Callable[[Case], dict[str, object]]) -> Rows:
+               single: Callable[[Case], dict[str, object]],
+               min_group: int = MIN_GROUP_CASES) -> Rows:
     """The rows of a task's cases: groups on the batch engine, the rest one at a time.
 
     ``row_of(case, result)`` makes a batched case's row from its ``SimulationResult``
     without ``run_time_s`` (it may raise: that case then runs alone); ``single(case)`` is
-    the one-case path. Rows come back in ``case_index`` order.
+    the one-case path; ``min_group``: see :func:`plan_groups`. Rows come back in
+    ``case_index`` order.
     """
-    candidates, singles = plan_groups(cases)
+    candidates, singles = plan_groups(cases, min_group)
     rows: Rows = []
     alone = list(singles)
     for members in candidates:
         start = time.perf_counter()
-        groups, rest = _split(members)
+        groups, rest = _split(members, max(2, int(min_group)))
         alone.extend(rest)
         batched: Rows = []
         for group in groups:

@@ -19,7 +19,7 @@ import numpy as np
 from mreseat_iso2631.streaming import StreamingEvaluator
 from mreseat_plant.simulation.results import SimulationResult
 from mreseat_plant.simulation.run import simulate
-from mreseat_study.batched import run_groups
+from mreseat_study.batched import MIN_GROUP_CASES, run_groups
 from mreseat_study.build import build_inputs
 from mreseat_study.cases import Case
 
@@ -119,18 +119,19 @@ def batched_row(case: Case, result: SimulationResult, code_version: str,
 
 
 def run_batch(cases: Sequence[Case], code_version: str, study_sha256: str = "", *,
-              batched: bool = True) -> list[dict[str, object]]:
+              batched: bool = True, min_group: int = MIN_GROUP_CASES) -> list[dict[str, object]]:
     """The rows of a batch of cases (one executor task), in ``case_index`` order.
 
     ``batched``: the cases that can run together run on the vectorised batch engine
     (:mod:`mreseat_study.batched`; the same rows bit for bit outside ``run_time_s``), the
-    rest one at a time; False: every case one at a time.
+    rest one at a time; False: every case one at a time. ``min_group``: the fewest cases
+    run together (:data:`~mreseat_study.batched.MIN_GROUP_CASES`).
     """
     if not batched:
         return [run_case(case, code_version, study_sha256) for case in cases]
     return run_groups(
         cases, row_of=lambda case, result: batched_row(case, result, code_version, study_sha256),
-        single=lambda case: run_case(case, code_version, study_sha256))
+        single=lambda case: run_case(case, code_version, study_sha256), min_group=min_group)
 
 
 def failed_rows(cases: Sequence[Case], code_version: str, study_sha256: str,

@@ -22,7 +22,7 @@ from mreseat_control.stiffness_switching import StiffnessSwitchingController
 from mreseat_plant.simulation.batch_cases import simulate_cases
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.run import simulate
-from mreseat_study.batched import group_hint, order_for_batching, plan_groups
+from mreseat_study.batched import MIN_GROUP_CASES, group_hint, order_for_batching, plan_groups
 from mreseat_study.build import build_excitation, build_plant
 from mreseat_study.cases import Case, generate_cases
 from mreseat_study.engine import make_batches
@@ -90,7 +90,8 @@ def test_batched_table_equals_the_one_case_at_a_time_table_bit_for_bit(
         tmp_path: Path) -> None:
     cases = _study(tmp_path)
     one_by_one = run_batch(cases, "v", "sha", batched=False)
-    batched = run_batch(cases, "v", "sha", batched=True)
+    # groups from 2 cases (the default, MIN_GROUP_CASES, needs 10: where batching is faster)
+    batched = run_batch(cases, "v", "sha", batched=True, min_group=2)
     assert [r["case_index"] for r in batched] == list(range(6))
     for want, got in zip(one_by_one, batched, strict=True):
         assert list(got) == list(want)  # every column, in the same order
@@ -126,9 +127,13 @@ def test_grouping_keeps_controllers_options_and_lengths_apart(tmp_path: Path) ->
     bound = Case(index=11, values={**cases[0].values, "controller": "bound"},
                  controller_options={}, case_id="z", input_sha256="z")
     assert group_hint(bound) is None  # tunes itself on the case's record
-    groups, singles = plan_groups([cases[0], cases[1], cases[3], cases[5], other])
+    groups, singles = plan_groups([cases[0], cases[1], cases[3], cases[5], other], 2)
     assert [[c.index for c in g] for g in groups] == [[0, 5]]
     assert sorted(c.index for c in singles) == [1, 3, 9]
+    groups, singles = plan_groups(cases, 4)  # 4 stiffness-switching cases, one group
+    assert [[c.index for c in g] for g in groups] == [[0, 2, 4, 5]]
+    assert plan_groups(cases)[0] == []  # the default needs MIN_GROUP_CASES
+    assert MIN_GROUP_CASES > 4
     # a group moves to its first case's place, the others keep their order, and the tasks
     # cut from that order hold the group together
     order = [c.index for c in order_for_batching(cases)]

@@ -42,6 +42,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                        "process)")
     parser.add_argument("--batch-size", type=int, default=None, metavar="CASES",
                         help="cases per task (default: about four tasks per worker, <= 16)")
+    parser.add_argument("--no-batch", action="store_true",
+                        help="run every case alone (default: the cases that can run together "
+                        "run on the vectorised batch engine; the same table)")
     parser.add_argument("--resume", action="store_true",
                         help="keep the rows already in DIR and run only the missing cases")
     parser.add_argument("--format", default="parquet", choices=FORMATS,
@@ -74,7 +77,7 @@ def command(args: argparse.Namespace) -> int:
     outcome = run_study(study, args.out, executor=executor, workers=workers,
                         scheduler=args.scheduler, resume=args.resume, fmt=args.format,
                         batch_size=args.batch_size, progress=progress_enabled(args.json),
-                        limit=args.limit)
+                        limit=args.limit, batched=not args.no_batch)
     report = None
     if args.report:
         from mreseat_study.report import write_report
