@@ -11,7 +11,8 @@ Measured side by side in one run (``python bench/bench_sweep.py [--json] [--only
 ``batched``
     the vectorised batch path (:mod:`mreseat_study.batched`) on a study it applies to (10 s
     stiffness-switching runs, 4 occupant masses x 8 seeds = 32 cases, 16 per task): runs/s in
-    one process batched against one process unbatched, then the batched path over the
+    one process batched against one process unbatched (and in forced groups of 4 and 8, for
+    the break-even behind ``MIN_GROUP_CASES``), then the batched path over the
     process pool and over a 2-worker LocalCluster (one 16-case group per worker). Target: >=
     80 % of the batched one-process speed per worker.
 ``ceiling``
@@ -157,6 +158,12 @@ def batched(table: ResultTable, info: dict[str, float]) -> None:
     _time_executor(cases[:8], "serial", 1, 8, batched=True)
     t_one = _time_executor(cases, "serial", 1, per_task, batched=False)
     t_batch = _time_executor(cases, "serial", 1, per_task, batched=True)
+    small = {}
+    for size in (4, 8):  # smaller groups than MIN_GROUP_CASES, forced, for the break-even
+        start = time.perf_counter()
+        for batch in make_batches(cases, size, batched=True):  # type: ignore[arg-type]
+            run_batch(batch.cases, "bench", "", batched=True, min_group=2)
+        small[size] = time.perf_counter() - start
     t_pool = _time_executor(cases, "pool", cores, per_task, batched=True)
     _, t_dask = _dask_run(cases, per_task, batched=True)
     rate_one, rate_batch = n / t_one, n / t_batch
@@ -168,6 +175,9 @@ def batched(table: ResultTable, info: dict[str, float]) -> None:
               rate_batch, "runs/s", "-", None)
     table.row("batch path: batched / one case at a time, one process", rate_batch / rate_one,
               "-", "-", None)
+    for size, wall in small.items():
+        table.row(f"batch path: batched in groups of {size} / one case at a time, one process",
+                  (n / wall) / rate_one, "-", "-", None)
     table.row(f"batch path: 10 s runs/s, process pool ({cores} workers), batched", rate_pool,
               "runs/s", "-", None)
     table.row("batch path: 10 s runs/s, Dask 2 workers, batched", rate_dask, "runs/s", "-",
