@@ -10,11 +10,11 @@ Measured side by side in one run (``python bench/bench_sweep.py [--json] [--only
     one-process speed per worker.
 ``batched``
     the vectorised batch path (:mod:`mreseat_study.batched`) on a study it applies to (10 s
-    stiffness-switching runs, 4 occupant masses x 8 seeds = 32 cases, 16 per task): runs/s in
-    one process batched against one process unbatched (and in forced groups of 4 and 8, for
-    the break-even behind ``MIN_GROUP_CASES``), then the batched path over the
-    process pool and over a 2-worker LocalCluster (one 16-case group per worker). Target: >=
-    80 % of the batched one-process speed per worker.
+    stiffness-switching runs, 4 occupant masses x 16 seeds = 64 cases, in the 2 tasks of 32
+    that ``make_batches`` cuts for 2 workers): runs/s in one process batched against one
+    process one case at a time (and in forced groups of 4, 8 and 16, the break-even behind
+    ``MIN_GROUP_CASES``), then the same 2 tasks over the process pool and over a 2-worker
+    LocalCluster. Target: >= 80 % of the batched one-process speed per worker.
 ``ceiling``
     what this machine allows at all: the same pure CPU work (a Python loop; small numpy
     operations like a simulation step) in 1 process, then in 2 processes at once; the
@@ -75,8 +75,8 @@ def _study(n_seeds: int) -> object:
 
 
 def _time_executor(cases: list[object], executor: str, workers: int, batch: int, *,
-                   batched: bool = False) -> float:
-    batches = make_batches(cases, batch, batched=batched)  # type: ignore[arg-type]
+                   batched: bool = False, split: int = 1) -> float:
+    batches = make_batches(cases, batch, batched=batched, workers=split)  # type: ignore[arg-type]
     start = time.perf_counter()
     run_batches(batches, executor=executor, workers=workers, version="bench",
                 study_sha256="", on_rows=lambda rows: None, batched=batched)
@@ -94,7 +94,8 @@ def _local_cluster() -> tuple[object, object]:
     return cluster, Client(cluster)
 
 
-def _dask_run(cases: list[object], batch: int, *, batched: bool = False) -> tuple[float, float]:
+def _dask_run(cases: list[object], batch: int, *, batched: bool = False,
+              split: int = 1) -> tuple[float, float]:
     """(cluster start-up [s], the batches' wall time on it [s])."""
     from distributed import as_completed
 
@@ -105,7 +106,7 @@ def _dask_run(cases: list[object], batch: int, *, batched: bool = False) -> tupl
         start = time.perf_counter()
         futures = [client.submit(run_batch, b.cases, "bench", "", batched=batched,  # type: ignore[attr-defined]
                                  pure=False)
-                   for b in make_batches(cases, batch, batched=batched)]  # type: ignore[arg-type]
+                   for b in make_batches(cases, batch, batched=batched, workers=split)]  # type: ignore[arg-type]
         for future in as_completed(futures):
             future.result()
         return t_start, time.perf_counter() - start
@@ -145,7 +146,7 @@ def _batched_study() -> object:
                         "fixed": {"excitation": "bell412-noise", "duration_s": 10.0},
                         "baseline": False,
                         "axes": {"occupant_mass_kg": [50.0, 65.0, 80.0, 100.0],
-                                 "seed": list(range(8)),
+                                 "seed": list(range(16)),
                                  "controller": ["stiffness-switching"]}})
 
 
@@ -153,25 +154,25 @@ def batched(table: ResultTable, info: dict[str, float]) -> None:
     cases = generate_cases(_batched_study())  # type: ignore[arg-type]
     n = len(cases)
     cores = local_cores()
-    per_task = 16
-    # warm the four plants' levels (both paths use the same cached plants)
-    _time_executor(cases[:8], "serial", 1, 8, batched=True)
-    t_one = _time_executor(cases, "serial", 1, per_task, batched=False)
-    t_batch = _time_executor(cases, "serial", 1, per_task, batched=True)
+    # the same tasks on every path: make_batches' split for 2 workers (2 tasks of 32 cases)
+    split = 2
+    _time_executor(cases[:8], "serial", 1, 8)  # warm the four plants' levels
+    t_one = _time_executor(cases, "serial", 1, 16, batched=False)
+    t_batch = _time_executor(cases, "serial", 1, 16, batched=True, split=split)
     small = {}
-    for size in (4, 8):  # smaller groups than MIN_GROUP_CASES, forced, for the break-even
+    for size in (4, 8, 16):  # groups forced below MIN_GROUP_CASES, for the break-even
         start = time.perf_counter()
-        for batch in make_batches(cases, size, batched=True):  # type: ignore[arg-type]
+        for batch in make_batches(cases, size):  # type: ignore[arg-type]
             run_batch(batch.cases, "bench", "", batched=True, min_group=2)
         small[size] = time.perf_counter() - start
-    t_pool = _time_executor(cases, "pool", cores, per_task, batched=True)
-    _, t_dask = _dask_run(cases, per_task, batched=True)
+    t_pool = _time_executor(cases, "pool", cores, 16, batched=True, split=split)
+    _, t_dask = _dask_run(cases, 16, batched=True, split=split)
     rate_one, rate_batch = n / t_one, n / t_batch
     rate_pool, rate_dask = n / t_pool, n / t_dask
     info["batched_per_run_s"] = t_batch / n
-    table.row("batch path: 10 s runs/s, one process, one case at a time", rate_one, "runs/s",
-              "-", None)
-    table.row(f"batch path: 10 s runs/s, one process, batched ({per_task} per group)",
+    table.row(f"batch path: 10 s runs/s, one process, one case at a time ({n} runs)", rate_one,
+              "runs/s", "-", None)
+    table.row(f"batch path: 10 s runs/s, one process, batched ({n // split} per group)",
               rate_batch, "runs/s", "-", None)
     table.row("batch path: batched / one case at a time, one process", rate_batch / rate_one,
               "-", "-", None)

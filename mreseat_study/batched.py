@@ -43,7 +43,7 @@ from mreseat_plant.simulation.run import choose_engine
 from mreseat_study.build import RunInputs, build_controller, build_excitation, build_plant
 from mreseat_study.cases import Case
 
-__all__ = ["MIN_GROUP_CASES", "Group", "group_hint", "order_for_batching", "plan_groups",
+__all__ = ["MAX_GROUP_CASES", "MIN_GROUP_CASES", "Group", "group_hint", "plan_groups",
            "run_groups"]
 
 Rows = list[dict[str, object]]
@@ -53,6 +53,10 @@ MIN_GROUP_CASES = 10
 loop costs about as much as 7-9 lean steps plus a little per case (numpy's per-call overhead
 on small arrays), so below about 9 cases one at a time is faster (measured on 10 s
 stiffness-switching runs, docs/studies.md)."""
+
+MAX_GROUP_CASES = 64
+"""Most cases ``make_batches`` puts in one task of a group (its arrays: about 0.2 MB per
+simulated second and case; 64 cases of 10 s hold about 130 MB)."""
 
 
 @lru_cache(maxsize=64)
@@ -79,22 +83,6 @@ def group_hint(case: Case) -> tuple[object, ...] | None:
     return (name, json.dumps(case.controller_options, sort_keys=True, default=repr),
             values.get("duration_s"), values.get("fs_hz"), values.get("discretisation"),
             values.get("excitation") == "csv")
-
-
-def order_for_batching(cases: Sequence[Case]) -> list[Case]:
-    """``cases`` with the cases of one :func:`group_hint` next to each other.
-
-    Each group moves to the place of its first case; the other cases keep their order, so a
-    task cut from the result holds whole groups where it can. The table itself is written
-    in ``case_index`` order whatever the task order.
-    """
-    first: dict[tuple[object, ...], int] = {}
-    ranks = []
-    for position, case in enumerate(cases):
-        hint = group_hint(case)
-        rank = position if hint is None else first.setdefault(hint, position)
-        ranks.append((rank, position))
-    return [cases[position] for _, position in sorted(ranks)]
 
 
 def plan_groups(cases: Sequence[Case],

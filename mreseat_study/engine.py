@@ -33,7 +33,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 from mreseat_core.errors import ConfigError, ParameterError
-from mreseat_study.batched import order_for_batching
+from mreseat_study.batched import MAX_GROUP_CASES, MIN_GROUP_CASES, group_hint
 from mreseat_study.cases import Case
 from mreseat_study.run_case import failed_rows, run_batch
 
@@ -56,19 +56,40 @@ def default_batch_size(n_cases: int, workers: int) -> int:
     return max(1, min(16, math.ceil(n_cases / max(1, 4 * workers))))
 
 
-def make_batches(cases: Sequence[Case], batch_size: int, *,
-                 batched: bool = False) -> list[Batch]:
+def make_batches(cases: Sequence[Case], batch_size: int, *, batched: bool = False,
+                 workers: int = 1) -> list[Batch]:
     """``cases`` cut into batches of ``batch_size`` (in study order).
 
-    ``batched``: the cases that may run together on the batch engine are put next to each
-    other first (:func:`~mreseat_study.batched.order_for_batching`), so that a task holds
-    them together.
+    ``batched``: the cases that may run together on the batch engine
+    (:func:`~mreseat_study.batched.group_hint`) go into tasks of their own, larger ones (the
+    batch loop's cost per step is nearly flat in the number of cases): a group of ``L >=
+    MIN_GROUP_CASES`` cases is cut into tasks of ``max(batch_size, min(MAX_GROUP_CASES,
+    ceil(L / workers)))`` cases, so that every worker gets a share; the other cases are cut
+    into ``batch_size`` in study order. Tasks are listed by their first case.
     """
     if batch_size < 1:
         msg = f"batch_size={batch_size!r} is out of range; expected an integer >= 1"
         raise ParameterError(msg)
-    ordered = order_for_batching(cases) if batched else list(cases)
-    return [Batch(tuple(ordered[i:i + batch_size])) for i in range(0, len(ordered), batch_size)]
+    if not batched:
+        return [Batch(tuple(cases[i:i + batch_size])) for i in range(0, len(cases), batch_size)]
+    groups: dict[tuple[object, ...], list[Case]] = {}
+    plain: list[Case] = []
+    for case in cases:
+        hint = group_hint(case)
+        if hint is None:
+            plain.append(case)
+        else:
+            groups.setdefault(hint, []).append(case)
+    tasks: list[tuple[Case, ...]] = []
+    for members in groups.values():
+        if len(members) < MIN_GROUP_CASES:
+            plain.extend(members)
+            continue
+        size = max(batch_size, min(MAX_GROUP_CASES, math.ceil(len(members) / max(1, workers))))
+        tasks += [tuple(members[i:i + size]) for i in range(0, len(members), size)]
+    plain.sort(key=lambda c: c.index)
+    tasks += [tuple(plain[i:i + batch_size]) for i in range(0, len(plain), batch_size)]
+    return [Batch(t) for t in sorted(tasks, key=lambda t: t[0].index)]
 
 
 def _serial(batches: Sequence[Batch], version: str, study: str,

@@ -118,7 +118,7 @@ def run_study(study: Study, out_dir: str | Path, *, executor: str = "pool",
         executor = "serial"
     version = code_version()
     size = batch_size or default_batch_size(len(todo), n_workers)
-    batches = make_batches(todo, size, batched=batched)
+    batches = make_batches(todo, size, batched=batched, workers=n_workers)
     bar = None
     if progress and todo:
         from tqdm import tqdm

@@ -22,7 +22,7 @@ from mreseat_control.stiffness_switching import StiffnessSwitchingController
 from mreseat_plant.simulation.batch_cases import simulate_cases
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.run import simulate
-from mreseat_study.batched import MIN_GROUP_CASES, group_hint, order_for_batching, plan_groups
+from mreseat_study.batched import MIN_GROUP_CASES, group_hint, plan_groups
 from mreseat_study.build import build_excitation, build_plant
 from mreseat_study.cases import Case, generate_cases
 from mreseat_study.engine import make_batches
@@ -134,11 +134,15 @@ def test_grouping_keeps_controllers_options_and_lengths_apart(tmp_path: Path) ->
     assert [[c.index for c in g] for g in groups] == [[0, 2, 4, 5]]
     assert plan_groups(cases)[0] == []  # the default needs MIN_GROUP_CASES
     assert MIN_GROUP_CASES > 4
-    # a group moves to its first case's place, the others keep their order, and the tasks
-    # cut from that order hold the group together
-    order = [c.index for c in order_for_batching(cases)]
-    assert order == [0, 2, 4, 5, 1, 3]
-    tasks = make_batches(cases, 4, batched=True)
-    assert [[c.index for c in b.cases] for b in tasks] == [[0, 2, 4, 5], [1, 3]]
-    assert [[c.index for c in b.cases] for b in make_batches(cases, 4)] == [[0, 1, 2, 3],
-                                                                            [4, 5]]
+    # make_batches puts a group of >= MIN_GROUP_CASES into tasks of its own, one share per
+    # worker (at least batch_size each); the other cases keep study order in batch_size
+    many = [Case(index=i, values={**cases[0].values, "seed": i}, controller_options={},
+                 case_id=str(i), input_sha256=str(i)) for i in range(12)]
+    others = [Case(index=12 + i, values=dict(c.values), controller_options={},
+                   case_id=f"o{i}", input_sha256=f"o{i}") for i, c in enumerate(cases[1:4:2])]
+    mixed = [others[0], *many[:6], others[1], *many[6:]]
+    tasks = [[c.index for c in b.cases]
+             for b in make_batches(mixed, 4, batched=True, workers=2)]
+    assert tasks == [list(range(6)), list(range(6, 12)), [12, 13]]
+    assert [len(b.cases) for b in make_batches(mixed, 4)] == [4, 4, 4, 2]
+    assert [len(b.cases) for b in make_batches(many[:8], 4, batched=True)] == [4, 4]
