@@ -43,8 +43,8 @@ from mreseat_plant.simulation.run import choose_engine
 from mreseat_study.build import RunInputs, build_controller, build_excitation, build_plant
 from mreseat_study.cases import Case
 
-__all__ = ["MAX_GROUP_CASES", "MIN_GROUP_CASES", "Group", "group_hint", "plan_groups",
-           "run_groups"]
+__all__ = ["MAX_GROUP_CASES", "MAX_GROUP_SAMPLES", "MIN_GROUP_CASES", "Group", "group_cap",
+           "group_hint", "plan_groups", "run_groups"]
 
 Rows = list[dict[str, object]]
 
@@ -55,8 +55,20 @@ on small arrays), so below about 9 cases one at a time is faster (measured on 10
 stiffness-switching runs, docs/studies.md)."""
 
 MAX_GROUP_CASES = 64
-"""Most cases ``make_batches`` puts in one task of a group (its arrays: about 0.2 MB per
-simulated second and case; 64 cases of 10 s hold about 130 MB)."""
+"""Most cases of one group (and of one task of a group, ``make_batches``)."""
+
+MAX_GROUP_SAMPLES = 700_000
+"""Most case-samples of one group: its arrays hold about 0.2 MB per simulated second and
+case at 1 kHz, so 64 cases of 10 s take about 130 MB; longer records make smaller groups
+(below :data:`MIN_GROUP_CASES`: none, every case runs alone)."""
+
+
+def group_cap(case: Case) -> int:
+    """Most cases a group of ``case``'s kind holds (:data:`MAX_GROUP_SAMPLES`)."""
+    values = case.values
+    n = round(float(values.get("duration_s") or 10.0)  # type: ignore[arg-type]
+              * float(values.get("fs_hz") or 1000.0)) + 1  # type: ignore[arg-type]
+    return max(1, min(MAX_GROUP_CASES, MAX_GROUP_SAMPLES // max(1, n)))
 
 
 @lru_cache(maxsize=64)
@@ -89,9 +101,9 @@ def plan_groups(cases: Sequence[Case],
                 min_group: int = MIN_GROUP_CASES) -> tuple[list[list[Case]], list[Case]]:
     """``(groups, singles)``: the cases of one task that may run together, and the others.
 
-    A group has at least ``min_group`` (>= 2) cases of one :func:`group_hint` (in task
-    order); the engine check (the lean engine, equal plant signatures) is made when the
-    group runs.
+    A group has at least ``min_group`` (>= 2) and at most :func:`group_cap` cases of one
+    :func:`group_hint` (in task order); the engine check (the lean engine, equal plant
+    signatures) is made when the group runs.
     """
     least = max(2, int(min_group))
     by_hint: dict[tuple[object, ...], list[Case]] = {}
@@ -104,10 +116,12 @@ def plan_groups(cases: Sequence[Case],
             by_hint.setdefault(hint, []).append(case)
     groups = []
     for members in by_hint.values():
-        if len(members) >= least:
-            groups.append(members)
-        else:
-            singles.extend(members)
+        cap = group_cap(members[0])
+        for chunk in (members[i:i + cap] for i in range(0, len(members), cap)):
+            if len(chunk) >= least:
+                groups.append(chunk)
+            else:
+                singles.extend(chunk)
     return groups, singles
 
 

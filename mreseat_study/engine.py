@@ -33,7 +33,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 from mreseat_core.errors import ConfigError, ParameterError
-from mreseat_study.batched import MAX_GROUP_CASES, MIN_GROUP_CASES, group_hint
+from mreseat_study.batched import MIN_GROUP_CASES, group_cap, group_hint
 from mreseat_study.cases import Case
 from mreseat_study.run_case import failed_rows, run_batch
 
@@ -63,9 +63,10 @@ def make_batches(cases: Sequence[Case], batch_size: int, *, batched: bool = Fals
     ``batched``: the cases that may run together on the batch engine
     (:func:`~mreseat_study.batched.group_hint`) go into tasks of their own, larger ones (the
     batch loop's cost per step is nearly flat in the number of cases): a group of ``L >=
-    MIN_GROUP_CASES`` cases is cut into tasks of ``max(batch_size, min(MAX_GROUP_CASES,
-    ceil(L / workers)))`` cases, so that every worker gets a share; the other cases are cut
-    into ``batch_size`` in study order. Tasks are listed by their first case.
+    MIN_GROUP_CASES`` cases is cut into tasks of ``max(batch_size, min(group_cap,
+    ceil(L / workers)))`` cases (:func:`~mreseat_study.batched.group_cap`: at most 64, fewer
+    for long records), so that every worker gets a share; the other cases are cut into
+    ``batch_size`` in study order. Tasks are listed by their first case.
     """
     if batch_size < 1:
         msg = f"batch_size={batch_size!r} is out of range; expected an integer >= 1"
@@ -82,10 +83,11 @@ def make_batches(cases: Sequence[Case], batch_size: int, *, batched: bool = Fals
             groups.setdefault(hint, []).append(case)
     tasks: list[tuple[Case, ...]] = []
     for members in groups.values():
-        if len(members) < MIN_GROUP_CASES:
+        cap = group_cap(members[0])
+        if len(members) < MIN_GROUP_CASES or cap < MIN_GROUP_CASES:
             plain.extend(members)
             continue
-        size = max(batch_size, min(MAX_GROUP_CASES, math.ceil(len(members) / max(1, workers))))
+        size = max(batch_size, min(cap, math.ceil(len(members) / max(1, workers))))
         tasks += [tuple(members[i:i + size]) for i in range(0, len(members), size)]
     plain.sort(key=lambda c: c.index)
     tasks += [tuple(plain[i:i + batch_size]) for i in range(0, len(plain), batch_size)]

@@ -22,7 +22,7 @@ from mreseat_control.stiffness_switching import StiffnessSwitchingController
 from mreseat_plant.simulation.batch_cases import simulate_cases
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.run import simulate
-from mreseat_study.batched import MIN_GROUP_CASES, group_hint, plan_groups
+from mreseat_study.batched import MIN_GROUP_CASES, group_cap, group_hint, plan_groups
 from mreseat_study.build import build_excitation, build_plant
 from mreseat_study.cases import Case, generate_cases
 from mreseat_study.engine import make_batches
@@ -146,3 +146,10 @@ def test_grouping_keeps_controllers_options_and_lengths_apart(tmp_path: Path) ->
     assert tasks == [list(range(6)), list(range(6, 12)), [12, 13]]
     assert [len(b.cases) for b in make_batches(mixed, 4)] == [4, 4, 4, 2]
     assert [len(b.cases) for b in make_batches(many[:8], 4, batched=True)] == [4, 4]
+    # long records make smaller groups (memory): 600 s runs never run together
+    long = [Case(index=i, values={**c.values, "duration_s": 600.0}, controller_options={},
+                 case_id=c.case_id, input_sha256=c.case_id) for i, c in enumerate(many)]
+    assert group_cap(many[0]) == 64
+    assert group_cap(long[0]) == 1
+    assert plan_groups(long, 2) == ([], long)
+    assert [len(b.cases) for b in make_batches(long, 4, batched=True, workers=2)] == [4, 4, 4]
