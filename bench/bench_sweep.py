@@ -10,7 +10,7 @@ Measured side by side in one run (``python bench/bench_sweep.py [--json] [--only
     one-process speed per worker.
 ``batched``
     the vectorised batch path (:mod:`mreseat_study.batched`) on a study it applies to (10 s
-    stiffness-switching runs, 4 occupant masses x 16 seeds = 64 cases, in the 2 tasks of 32
+    stiffness-switching runs, 4 occupant masses x 32 seeds = 128 cases, in the 2 tasks of 64
     that ``make_batches`` cuts for 2 workers): runs/s in one process batched against one
     process one case at a time (and in forced groups of 4, 8 and 16, the break-even behind
     ``MIN_GROUP_CASES``), then the same 2 tasks over the process pool and over a 2-worker
@@ -146,7 +146,7 @@ def _batched_study() -> object:
                         "fixed": {"excitation": "bell412-noise", "duration_s": 10.0},
                         "baseline": False,
                         "axes": {"occupant_mass_kg": [50.0, 65.0, 80.0, 100.0],
-                                 "seed": list(range(16)),
+                                 "seed": list(range(32)),
                                  "controller": ["stiffness-switching"]}})
 
 
@@ -154,7 +154,7 @@ def batched(table: ResultTable, info: dict[str, float]) -> None:
     cases = generate_cases(_batched_study())  # type: ignore[arg-type]
     n = len(cases)
     cores = local_cores()
-    # the same tasks on every path: make_batches' split for 2 workers (2 tasks of 32 cases)
+    # the same tasks on every path: make_batches' split for 2 workers (2 tasks of 64 cases)
     split = 2
     _time_executor(cases[:8], "serial", 1, 8)  # warm the four plants' levels
     t_one = _time_executor(cases, "serial", 1, 16, batched=False)
