@@ -28,6 +28,7 @@ inputs, the batched run, every case's metrics) divided by the number of cases in
 from __future__ import annotations
 
 import json
+import logging
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -47,6 +48,8 @@ __all__ = ["MAX_GROUP_CASES", "MAX_GROUP_SAMPLES", "MIN_GROUP_CASES", "Group", "
            "group_hint", "plan_groups", "run_groups"]
 
 Rows = list[dict[str, object]]
+
+logger = logging.getLogger(__name__)
 
 MIN_GROUP_CASES = 10
 """Fewest cases a group runs with on the batch engine; fewer run alone. A step of the batch
@@ -204,9 +207,13 @@ def run_groups(cases: Sequence[Case], *,
         for group in groups:
             try:
                 results = _run_group(group)
-            except Exception:  # a batched run that fails: its cases run (and fail) alone
+            except Exception as err:  # a batched run that fails: its cases run (and fail) alone
+                logger.debug("batch of %d cases failed (%s); they run one at a time",
+                             len(group.cases), err)
                 alone.extend(group.cases)
                 continue
+            logger.debug("batch path: %d cases of %s run together", len(group.cases),
+                         group.inputs[0].controller.name)
             for case, result in zip(group.cases, results, strict=True):
                 try:
                     batched.append(row_of(case, result))
