@@ -19,6 +19,7 @@ import yaml
 
 from mreseat_control.skyhook import SkyhookController
 from mreseat_control.stiffness_switching import StiffnessSwitchingController
+from mreseat_core.errors import SimulationError
 from mreseat_plant.simulation.batch_cases import simulate_cases
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.run import simulate
@@ -153,3 +154,32 @@ def test_grouping_keeps_controllers_options_and_lengths_apart(tmp_path: Path) ->
     assert group_cap(long[0]) == 1
     assert plan_groups(long, 2) == ([], long)
     assert [len(b.cases) for b in make_batches(long, 4, batched=True, workers=2)] == [4, 4, 4]
+
+
+class _NanAt:
+    """A vectorised law that commands NaN to one plant at one sample (a broken controller)."""
+
+    name = "nan-at"
+
+    def __init__(self, sample: int) -> None:
+        self.sample = sample
+        self.k = 0
+
+    def reset(self) -> None:
+        self.k = 0
+
+    def step(self, measurement: object, dt_s: float) -> np.ndarray:
+        command = np.full(2, 0.5)
+        if self.k == self.sample:
+            command[1] = np.nan
+        self.k += 1
+        return command
+
+
+def test_a_non_finite_command_stops_the_batch_with_the_sample_named() -> None:
+    config = SimulationConfig()
+    values: list[dict[str, object]] = [{"excitation": "noise", "duration_s": 0.2, "seed": s}
+                                       for s in (0, 1)]
+    excitations, plants = _inputs(values, config)
+    with np.errstate(invalid="ignore"), pytest.raises(SimulationError, match="sample 40 is not"):
+        simulate_cases(excitations, plants, _NanAt(40), config, controller_names=["x", "x"])

@@ -187,7 +187,11 @@ def simulate_cases(excitations: Sequence[FloorExcitation], plants: Sequence[Disc
         coil_now = np.clip(applied, 0.0, imax)
         key = np.rint(coil_now / res).astype(np.intp)
         keys[k + 1] = key
-        slots = slot_of_key[key]
+        try:
+            slots = slot_of_key[key]
+        except IndexError:  # a NaN command's key (the lean engine raises on it too)
+            msg = f"a coil current command at sample {k} is not finite; expected values in A"
+            raise SimulationError(msg) from None
         if smallest(slots) < 0:
             slots = levels.slots(key)  # new levels (reallocates levels.steps)
         w[:, n2 + 2] = x0s[k + 1]
