@@ -193,8 +193,17 @@ def test_cli_json_is_one_document_with_typed_rows(
     noise = [r for r in rows if r["case"] == "noise"]
     assert noise[0]["seeds"] == [0, 1]
     assert noise[-1]["seeds"] == [0]
-    for bad in (["--seeds", "0"], ["--seeds", "2", "--limit-seeds", "3"]):
+    for bad in (["--seeds", "0"], ["--seeds", "2", "--limit-seeds", "3"],
+                ["--only", "no-such-law"]):
         assert main(["compare-thesis", "--controllers", *bad]) == 2
+    capsys.readouterr()
+    # --only: that row and the references (passive 0 A; the limit, not in this table: no share)
+    assert main([*argv, "--only", SWITCHING.name, "--json"]) == 0
+    only = json.loads(capsys.readouterr().out)
+    assert {r["controller"] for r in only} == {PASSIVE, SWITCHING.name}
+    assert [r for r in only if r["controller"] == SWITCHING.name] == [
+        {**r, "share_of_limit": None, "share_of_bound": None}
+        for r in rows if r["controller"] == SWITCHING.name]
 
 
 def test_config_occupant_and_a_plant_of_another_occupant_are_refused() -> None:

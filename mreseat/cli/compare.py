@@ -59,6 +59,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help="with --controllers: worker processes (default: min(2, CPUs))")
     parser.add_argument("--markdown", metavar="FILE", default=None,
                         help="with --controllers, also write the tables as markdown")
+    parser.add_argument("--only", action="append", default=None, metavar="NAME",
+                        help="with --controllers: run only this row (repeatable; passive 0 A "
+                             "and the limit, the references of every reduction and share, "
+                             "always run; without the bound its shares B are empty)")
     parser.set_defaults(func=command)
 
 
@@ -96,7 +100,11 @@ def _evaluate(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from mreseat_control.evaluation.cases import evaluation_cases
-    from mreseat_control.evaluation.controllers import limit_reference, selected_controllers
+    from mreseat_control.evaluation.controllers import (
+        PASSIVE,
+        limit_reference,
+        selected_controllers,
+    )
     from mreseat_control.evaluation.run import EvaluationTask, evaluation_tasks, run_evaluation
     from mreseat_control.evaluation.summary import evaluation_rows
     from mreseat_control.evaluation.table import format_evaluation_tables
@@ -117,6 +125,16 @@ def _evaluate(args: argparse.Namespace) -> int:
         raise ParameterError(msg)
     cases = evaluation_cases(args.cases, args.seeds)
     controllers = selected_controllers()
+    only = ""
+    if args.only:
+        names = [c.name for c in controllers]
+        unknown = [name for name in args.only if name not in names]
+        if unknown:
+            msg = f"--only {unknown[0]!r} is not an evaluated controller; expected one of {names}"
+            raise ParameterError(msg)
+        wanted = {PASSIVE, limit_reference(), *args.only}
+        controllers = tuple(c for c in controllers if c.name in wanted)
+        only = "".join(f" --only {name}" for name in args.only)
     n_tasks = len(evaluation_tasks(cases, limit_seeds=args.limit_seeds,
                                    controllers=controllers))
     start = time.perf_counter()
@@ -132,7 +150,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     rows = evaluation_rows(cases, controllers, runs)
     limit = limit_reference()
     command_line = (f"mreseat compare-thesis --controllers --cases {args.cases} --seeds "
-                    f"{args.seeds} --limit-seeds {args.limit_seeds}")
+                    f"{args.seeds} --limit-seeds {args.limit_seeds}{only}")
     if args.markdown:
         Path(args.markdown).parent.mkdir(parents=True, exist_ok=True)
         Path(args.markdown).write_text(
