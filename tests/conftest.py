@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from typing import Any
 
@@ -33,6 +34,33 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
             item.add_marker(pytest.mark.xdist_group(f"lockstep-{module}"))
             continue
         item.add_marker(pytest.mark.xdist_group("ros"))
+
+
+REALTIME_GROUP_NICE = -10
+"""Nice value of a test of the serial real-time group (and of every process it starts), when the
+suite may raise priorities (root, as in CI). The real-time graphs then get the CPU before
+the other worker's tests (a process pool, a Dask cluster, lock-step graphs of six busy
+processes), as a real bench runs its loop above the rest of the machine; a CI run failed
+when the other worker's tests took the plant's CPU (50 ticks in 1.17 s)."""
+
+
+@pytest.fixture(autouse=True)
+def _realtime_group_first(request: pytest.FixtureRequest) -> Iterator[None]:
+    """Raise the priority of a test of the ``ros`` xdist group for its duration."""
+    group = request.node.get_closest_marker("xdist_group")
+    if group is None or tuple(group.args[:1]) != ("ros",):
+        yield
+        return
+    before = os.getpriority(os.PRIO_PROCESS, 0)
+    try:
+        os.setpriority(os.PRIO_PROCESS, 0, REALTIME_GROUP_NICE)
+    except PermissionError:  # not root: the tests run at the ordinary priority
+        yield
+        return
+    try:
+        yield
+    finally:
+        os.setpriority(os.PRIO_PROCESS, 0, before)
 
 
 @pytest.fixture

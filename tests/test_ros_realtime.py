@@ -81,7 +81,7 @@ def test_scheduling_parameters_reach_every_thread_of_the_process() -> None:
     """nice and affinity on all threads (DDS's included), read back from the OS."""
     baseline = _probe()
     assert baseline["threads"] > 1  # rclpy/FastDDS threads exist before the node's own
-    assert baseline["nice"] == [0]
+    assert baseline["nice"] == [os.getpriority(os.PRIO_PROCESS, 0)]  # the parent's, unchanged
     assert baseline["diag"] is None
     cpu = max(os.sched_getaffinity(0))
     got = _probe("nice:=7", f"cpu_affinity:=[{cpu}]")
