@@ -107,3 +107,12 @@ def test_a_command_flood_is_rate_limited_counted_and_named(tmp_path: Path) -> No
     assert f"messages on {CMD} over the rate limit of 2000 msg/s dropped" in last.message
     assert "/controller" in last.message, last.message
     assert "/flooder" in last.message, last.message
+    # the plant monitors the same commands (real time: latency, the controller's silence) and
+    # guards them the same way: the flood is dropped before it is paired, counted, WARN
+    plant = [s for _, _, msg in iter_messages(bag, "/diagnostics") for s in msg.status
+             if s.name == "/plant"]
+    assert plant, "the plant published no /diagnostics into the bag"
+    plant_values = {v.key: v.value for v in plant[-1].values}
+    assert 0 < int(plant_values["fl_setpoint_a_rate_limited"]) <= sent, plant_values
+    assert int(plant_values["fl_setpoint_a_publishers_max"]) == 2, plant_values
+    assert f"messages on {CMD} over the rate limit of 2000 msg/s dropped" in plant[-1].message

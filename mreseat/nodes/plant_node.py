@@ -85,6 +85,7 @@ from mreseat.nodes.plant_parameters import PlantNodeParameters, build_stepper
 from mreseat.plant_loop.current_limit import DeclaredLimit, merge_status
 from mreseat.plant_loop.loop import PlantLoop
 from mreseat.plant_loop.progress import PROGRESS_PERIOD_S, ProgressWriter
+from mreseat.runtime.input_guard import InputGuard, input_rate_hz
 from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters
 from mreseat.runtime.spin import run_node
@@ -222,11 +223,18 @@ class PlantNode(ManagedGraphNode):
         topics = {"current": self._current_sub.topic_name,
                   "floor": self._floor_sub.topic_name}
         self._command_sub: Subscription | None = None
+        self._command_guard: InputGuard | None = None
         if p.monitor_command:
             self._command_sub = command_sub = self.create_subscription(
                 Float64, COIL_CURRENT_CMD.name, self._on_command, qos_profile(COIL_CURRENT_CMD),
                 raw=True)
             topics["command"] = command_sub.topic_name
+            # a flood on the command topic would take the loop's CPU in the pairing (issue 12);
+            # the burst is a second of the loop: the backlog of the plant's own stall is paired
+            self._command_guard = self.guard_input(
+                command_sub.topic_name,
+                input_rate_hz(p.input_rate_factor, p.rate_hz, p.time_mode == "realtime"),
+                burst=max(100, round(p.rate_hz)))
         self.loop = PlantLoop(self.stepper, p, publish=self._publish_step,
                               on_finish=self._on_finish, report=self._report, topics=topics)
         # the driver's declared current limit (latched); measured currents are held to it
@@ -337,6 +345,8 @@ class PlantNode(ManagedGraphNode):
     def _on_command(self, data: bytes) -> None:
         """A command was delivered (real time: timed against the oldest unanswered state)."""
         now_s = time.monotonic()  # the delivery, not the end of a wait for the lock
+        if self._command_guard is not None and not self._command_guard.admit(now_s):
+            return  # over the rate limit: counted by the guard, never paired
         with self._lock:
             self.loop.command(now_s)
 
@@ -536,7 +546,9 @@ class PlantNode(ManagedGraphNode):
     def diagnostic_status(self) -> tuple[str, str]:
         """OK / WARN / ERROR of the run (:func:`mreseat.plant_loop.health.plant_status`) and
         of the driver's current limit (:meth:`DeclaredLimit.status`): the worse wins."""
-        return merge_status(self.loop.status(self.bad_messages), self.limit.status())
+        inputs = self.input_problems()
+        return merge_status(self.loop.status(self.bad_messages), self.limit.status(),
+                            ("warn" if inputs else "ok", inputs))
 
     def diagnostic_values(self) -> dict[str, float | int | str]:
         return {**super().diagnostic_values(), **self.summary(last=2000)}

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from mreseat.plant_loop.silence import FAULT_TIMEOUT_S, SILENCE_PERIODS
+from mreseat.runtime.input_guard import INPUT_RATE_FACTOR
 from mreseat.runtime.parameters import param
 from mreseat_core.errors import ParameterError
 from mreseat_core.modes import TimeMode, require_time_mode
@@ -92,6 +93,13 @@ class PlantNodeParameters:
         "Also read coil/current_cmd (remapped like the driver's): real time, the "
         "sensor-to-command latency and the controller's silence; lock-step, whether a "
         "missing reply is the controller's or the coil driver's",
+    )
+    input_rate_factor: float = param(
+        INPUT_RATE_FACTOR, "Real time: monitored commands admitted at most at "
+        "input_rate_factor x rate_hz on average (bursts of 1 s of the loop); more are dropped "
+        "before they "
+        "are paired, counted, WARN (0 = no limit; lock-step: none, every reply is paired)",
+        low=0.0, high=1000.0,
     )
     silence_periods: int = param(
         SILENCE_PERIODS,

@@ -139,11 +139,13 @@ class GraphNode(Node):
         )
 
     def guard_input(self, topic: str, max_rate_hz: float | None, *,
-                    expected_publishers: int = 1) -> InputGuard:
-        """A rate limit and publisher census for input ``topic`` (resolved name); the
-        subscriber's callback drops a message when ``guard.admit(now_s)`` is False. Both
-        show in ``/diagnostics`` (WARN once a message was dropped or a stranger seen)."""
-        guard = InputGuard(topic, max_rate_hz, expected_publishers=expected_publishers)
+                    expected_publishers: int = 1, burst: int = 100) -> InputGuard:
+        """A rate limit (``burst`` messages at once) and publisher census for input ``topic``
+        (resolved name); the subscriber's callback drops a message when
+        ``guard.admit(now_s)`` is False. Both show in ``/diagnostics`` (WARN once a message
+        was dropped or a stranger seen)."""
+        guard = InputGuard(topic, max_rate_hz, expected_publishers=expected_publishers,
+                           burst=burst)
         # a re-configured node guards its topic anew
         self.input_guards = [g for g in self.input_guards if g.topic != topic] + [guard]
         return guard
