@@ -96,7 +96,12 @@ def test_a_command_flood_is_rate_limited_counted_and_named(tmp_path: Path) -> No
     # of the flood, what the stranger's own KEEP_LAST writer did not overwrite
     commands = [msg.data for _, _, msg in iter_messages(bag, CMD)]
     ours = sum(1 for c in commands if c != 1.7)
-    assert ours >= summary["steps"], (ours, summary["steps"])
+    print(f"flood: {ours} of {summary['steps']} controller commands in the bag; drain cut: "
+          f"{info['drain_cut']}")
+    # behind the flood's backlog the recorder may not take the run's last commands before
+    # its drain bound (4 s): then it says so (the commands, mixed with the stranger's and
+    # without a sequence, cannot be counted one by one), never silently
+    assert ours >= summary["steps"] or info["drain_cut"], (ours, summary["steps"], info)
     assert len(commands) - ours > 0
 
     last = None

@@ -212,6 +212,38 @@ def test_bad_messages_are_recorded_counted_and_reported_never_fatal(tmp_path: Pa
     assert values["bad_messages"] == "4", values
     assert last.level == 1  # WARN
     assert "ignored bad message on '/head/accel'" in out or "bad message" in out, out
+    assert values["drain_cut"] == "no", values  # the stream had ended: the drain went quiet
+    assert not info["drain_cut"]
+
+
+def test_a_drain_cut_by_its_bound_is_reported_in_the_bag(tmp_path: Path) -> None:
+    """SIGINT while the stream goes on: the recorder drains until its bound (4 s,
+    ``spin_nodes``), then says so as its last ``/diagnostics`` status (WARN, ``drain_cut``)
+    in the bag, ``bag info`` reports it, and the bag is closed (rc 0)."""
+    env = ros_env()
+    rec = _recorder(tmp_path, "cut", env)
+    pub = start([sys.executable, "-c", PUBLISHER, "stream", "20"], env)
+    try:
+        assert wait_for(lambda: _bytes_on_disk(tmp_path / "cut") > 20_000, 20.0), stop(rec)
+        stopped = time.monotonic()
+        os.killpg(rec.pid, signal.SIGINT)
+        rec.wait(timeout=15)
+        exit_s = time.monotonic() - stopped
+    finally:
+        stop(pub)
+        out = stop(rec)
+    assert rec.returncode == 0, out
+    assert 4.0 <= exit_s < 4.0 + 3.0, (exit_s, out[-2000:])
+    assert "the drain was cut at its bound after 4." in out, out[-2000:]
+    info = bag_info(tmp_path / "cut")
+    assert info["drain_cut"], info
+    with AnyReader([tmp_path / "cut"]) as reader:
+        diag = [reader.deserialize(d, c.msgtype) for c, _, d in reader.messages(
+            connections=[c for c in reader.connections if c.topic == "/diagnostics"])]
+    last = [st for arr in diag for st in arr.status if st.name.endswith("recorder")][-1]
+    assert last.level == 1, last  # WARN
+    assert "the drain was cut at its bound" in last.message
+    assert {kv.key: kv.value for kv in last.values}["drain_cut"] == "yes"
 
 
 STATE_MONITOR = r"""

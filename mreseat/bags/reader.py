@@ -70,6 +70,9 @@ class BagInfo(TypedDict):
     ``missing_commands``: ``coil/current_cmd`` messages fewer than the state steps they
     answer (one each), up to the end-of-run marker, beyond the one that may be in flight
     (:class:`mreseat.recording.command_tally.CommandTally`); 0 for a bag without both.
+    ``drain_cut``: the recorder said (its last ``/diagnostics`` status in the bag) that its
+    drain after the run was cut with messages still arriving: the graph's last messages may
+    be missing, uncounted where they carry no sequence (commands mixed with a stranger's).
     """
 
     path: str
@@ -79,6 +82,7 @@ class BagInfo(TypedDict):
     topics: dict[str, TopicInfo]
     lost_states: int
     missing_commands: int
+    drain_cut: bool
 
 
 def _typestore() -> Typestore:
@@ -313,6 +317,7 @@ def bag_info(path: str | Path) -> BagInfo:
                 "lost_states": lost,
                 "missing_commands": (_missing_commands(reader, states, commands, lost)
                                      if states and commands else 0),
+                "drain_cut": _drain_cut(reader),
             }
     except Exception as err:
         msg = f"cannot read bag {str(path)!r}: {err}"
@@ -337,6 +342,24 @@ def _lost_states(reader: Any, connections: list[Any]) -> int:
     for stamp in stamps:
         gaps.feed(stamp)
     return gaps.lost
+
+
+def _drain_cut(reader: Any) -> bool:
+    """True when a recorder's status in the bag's ``/diagnostics`` says ``drain_cut: yes``
+    (the raw CDR is searched for the key first: most bags need no deserialisation)."""
+    conns = [c for c in reader.connections if c.topic.lstrip("/").endswith("diagnostics")
+             and c.msgtype == "diagnostic_msgs/msg/DiagnosticArray"]
+    if not conns:
+        return False
+    store = _typestore()
+    for conn, _, raw in reader.messages(connections=conns):
+        if b"drain_cut" not in raw:
+            continue
+        array = store.deserialize_cdr(bytes(raw), conn.msgtype)
+        for status in array.status:
+            if any(v.key == "drain_cut" and v.value == "yes" for v in status.values):
+                return True
+    return False
 
 
 def _missing_commands(reader: Any, states: list[Any], commands: list[Any],

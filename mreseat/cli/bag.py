@@ -83,6 +83,9 @@ def command_info(args: argparse.Namespace) -> int:
     if info["missing_commands"]:
         print(f"  MISSING: {info['missing_commands']} coil/current_cmd messages (fewer "
               "commands than the states they answer: lost or never sent)")
+    if info["drain_cut"]:
+        print("  CUT: the recorder's drain after the run was cut with messages still "
+              "arriving; the graph's last messages may be missing")
     return 0
 
 

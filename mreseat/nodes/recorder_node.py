@@ -155,6 +155,9 @@ class RecorderNode(GraphNode):
         self._open = True
         self.write_error = ""
         """Why the bag could no longer be written (``""`` while it can)."""
+        self.drain_problem = ""
+        """Set when the drain after the run was cut at its bound with messages still
+        arriving (``""`` otherwise)."""
         # the states' step stamps (log_time: stamp) tell how many never arrived
         self._state_topic = self.resolve_topic_name(SUSPENSION_STATE.name)
         self._state_gaps = StepGaps(self.params.rate_hz)
@@ -289,6 +292,8 @@ class RecorderNode(GraphNode):
         if gaps.lost:
             problems.append(f"{gaps.lost} message(s) lost on {self._state_topic} in "
                             f"{gaps.gaps} gap(s), the longest {gaps.largest_gap_steps} steps")
+        if self.drain_problem:
+            problems.append(self.drain_problem)
         if self._commands.missing:
             problems.append(f"{self._commands.missing} command(s) missing on "
                             f"{self._command_topic} ({self._commands.commands} for "
@@ -317,11 +322,41 @@ class RecorderNode(GraphNode):
         values["lost_states"] = self._state_gaps.lost
         values["state_gaps"] = self._state_gaps.gaps
         values["missing_commands"] = self._commands.missing
+        values["drain_cut"] = "yes" if self.drain_problem else "no"
         values["bag_path"] = str(self.bag_path)
         return values
 
     def wants_drain(self) -> bool:
         return True
+
+    def drain_cut(self, drained_s: float, last_receive_ago_s: float) -> None:
+        """The drain ended at its bound with messages still arriving (a backlog behind a
+        flood, a graph that does not stop): say so on stderr and in the bag, as the
+        recorder's last ``/diagnostics`` status (WARN), since what the graph sent last may
+        not have been taken and a topic whose messages carry no sequence (the commands,
+        mixed with a stranger's) cannot count it."""
+        self.drain_problem = (
+            f"the drain was cut at its bound after {drained_s:.1f} s with messages still "
+            f"arriving ({last_receive_ago_s * 1e3:.0f} ms before the cut): the last messages "
+            "the graph sent may be missing from the bag")
+        self.get_logger().warning(self.drain_problem)
+        if not self._open:
+            return
+        from rclpy.serialization import serialize_message
+
+        from mreseat_msgs_py.conversions import diagnostics_to_msg
+
+        topic = self.resolve_topic_name(DIAGNOSTICS.name)
+        if topic not in self._conns:
+            self._conns[topic] = self._writer.add_connection(
+                topic, DIAGNOSTICS.msg_type, typestore=self._typestore,
+                serialization_format="cdr")
+            self.counts[topic] = 0
+        level, message = self.diagnostic_status()
+        status = diagnostics_to_msg(self.get_clock().now().nanoseconds,
+                                    self.get_fully_qualified_name(),
+                                    self.diagnostic_values(), level=level, message=message)
+        self._write(topic, serialize_message(status), None, False)
 
     def close(self) -> None:
         """Close the bag (writes the MCAP summary and ``metadata.yaml``); a bag that holds no

@@ -260,6 +260,12 @@ class GraphNode(Node):
         """True if the node must keep receiving after a stop (the recorder)."""
         return False
 
+    def drain_cut(self, drained_s: float, last_receive_ago_s: float) -> None:
+        """The drain ended at its bound after ``drained_s`` [s] with messages still arriving
+        (the last ``last_receive_ago_s`` [s] before the cut): what the graph sent last may
+        not have been taken. Called on the nodes that :meth:`wants_drain`, before
+        :meth:`close`; they report it (the recorder: in the bag and on stderr)."""
+
     def enter_fail_safe(self, reason: str) -> None:
         """Go to the fail-safe state: 0 A, the passive, de-energised seat.
 

@@ -252,11 +252,15 @@ def spin_nodes(
                     closed.append(node)
                     executor.remove_node(node)
             start = time.monotonic()
+            idle = 0.0
             while time.monotonic() - start < drain_max_s:
                 executor.spin_once(timeout_sec=0.05)
                 idle = time.monotonic() - max(n.last_receive_s for n in drainers)
                 if idle > drain_idle_s:
                     break
+            else:  # the bound, not the quiet, ended it: say so, never silently
+                for node in drainers:
+                    node.drain_cut(time.monotonic() - start, idle)
     finally:
         for signum, previous in replaced.items():
             signal.signal(signum, previous)
