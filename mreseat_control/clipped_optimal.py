@@ -232,6 +232,9 @@ class ClippedOptimalController:
         self.memory_s = require_positive("memory_s", memory_s, "s")
         self._config = config or SimulationConfig()
         self._plant = plant
+        self.floor_learning = True
+        """False: the floor predictor does not learn from this step's sample (a shock,
+        :class:`~mreseat_control.shock_guard.ShockGuardController` sets it)."""
         self._build(require_positive("dt_s", dt_s, "s"))
 
     def prewarm(self, dt_s: float) -> None:
@@ -298,7 +301,7 @@ class ClippedOptimalController:
             floor = measurement.floor_accel_m_per_s2
             na = self._n_aug
             if self.predictor is not None:
-                self.predictor.update(measurement.time_s, floor)
+                self.predictor.update(measurement.time_s, floor, self.floor_learning)
                 harmonic = self.predictor.harmonic_phasors()
                 x[na + 1::2] = harmonic.real
                 x[na + 2::2] = harmonic.imag

@@ -83,8 +83,13 @@ class HarmonicPredictor:
         self._started = False
         self._count = 0
 
-    def update(self, time_s: float, accel_m_s2: float) -> None:
-        """Add the sample ``a0(time_s)`` [m/s^2]."""
+    def update(self, time_s: float, accel_m_s2: float, learn: bool = True) -> None:
+        """Add the sample ``a0(time_s)`` [m/s^2].
+
+        ``learn=False`` only advances the harmonics' phase: a sample the caller knows is not
+        harmonic vibration (a shock, :mod:`mreseat_control.shock_guard`) changes neither the
+        estimate, its covariance nor the residual variance.
+        """
         if not self._started or self._count % 1000 == 0:
             # exact phasor now and then (the recursive rotation drifts by rounding)
             self._phasor = np.exp(1j * self._omega * time_s)
@@ -92,6 +97,8 @@ class HarmonicPredictor:
         else:
             self._phasor = self._phasor * self._rotate
         self._count += 1
+        if not learn:
+            return
         phi = self._phi
         phi[0::2] = self._phasor.real
         phi[1::2] = self._phasor.imag

@@ -137,6 +137,9 @@ class PredictiveController:
         self.noise_band_hz = (float(noise_band_hz[0]), float(noise_band_hz[1]))
         self._config = config or SimulationConfig()
         self._plant = plant
+        self.floor_learning = True
+        """False: the floor predictor does not learn from this step's sample (a shock,
+        :class:`~mreseat_control.shock_guard.ShockGuardController` sets it)."""
         self._build(require_positive("dt_s", dt_s, "s"))
 
     def prewarm(self, dt_s: float) -> None:
@@ -219,13 +222,14 @@ class PredictiveController:
                                   measurement.seat_accel_m_per_s2)
         pred = self.predictor
         if self.harmonics_hz:
-            pred.update(measurement.time_s, floor)
+            pred.update(measurement.time_s, floor, self.floor_learning)
             ahead = pred.predict()
             variance = pred.residual_variance
         else:
             ahead = np.zeros(self.horizon_steps)
-            pred.residual_variance += (1.0 - pred.forgetting) * (floor * floor
-                                                                 - pred.residual_variance)
+            if self.floor_learning:
+                    pred.residual_variance += (1.0 - pred.forgetting) * (
+                    floor * floor - pred.residual_variance)
             variance = pred.residual_variance
         v = self._v
         n = self._n

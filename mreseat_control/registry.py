@@ -29,6 +29,8 @@ CONTROLLERS: dict[str, str] = {
     "clipped-optimal": "mreseat_control.clipped_optimal:ClippedOptimalController",  # LQ + Eq. 5-19
     "predictive": "mreseat_control.predictive:PredictiveController",  # short-horizon MPC
     "imitation": "mreseat_control.imitation.controller:ImitationController",  # learned
+    "shock-guard": "mreseat_control.shock_guard:ShockGuardController",  # 0 A during shocks
+    "shock-guard-imitation": "mreseat_control.shock_guard:guarded_imitation",
 }
 """Name -> ``"module:factory"``. Add one line per controller."""
 

@@ -65,6 +65,8 @@ EVALUATED_CONTROLLERS: tuple[EvaluatedController, ...] = (
     EvaluatedController("clipped-optimal", "clipped-optimal", True),
     EvaluatedController("predictive", "predictive", True),
     EvaluatedController("imitation", "imitation", True),
+    EvaluatedController("shock-guard", "shock-guard", True),  # clipped-optimal, 0 A in shocks
+    EvaluatedController("shock-guard-imitation", "shock-guard-imitation", True),
     EvaluatedController("best-constant", "best-constant", False),
     EvaluatedController(BOUND, "bound", False, costly=True),
     EvaluatedController(LIMIT, LIMIT, False, costly=True),

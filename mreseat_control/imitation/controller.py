@@ -74,6 +74,15 @@ class ImitationController:
         self.last_share = 0.0
         """The network's ``p`` of the last step."""
 
+    @property
+    def floor_learning(self) -> bool:
+        """Whether the estimator's floor predictor learns from this step's sample."""
+        return self.features.estimator.floor_learning
+
+    @floor_learning.setter
+    def floor_learning(self, value: bool) -> None:
+        self.features.estimator.floor_learning = value
+
     def prewarm(self, dt_s: float) -> None:
         """Build the estimator for the node's step now (not in its first control step)."""
         self.features.prewarm(dt_s)
