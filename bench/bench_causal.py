@@ -3,7 +3,8 @@
     .venv/bin/python bench/bench_causal.py [--json] [--cpu]
 
 Each controller (clipped-optimal, predictive, the learned policy ``imitation`` (the
-clipped-optimal's estimator plus a 16-unit network), and stiffness switching beside them as
+clipped-optimal's estimator plus a 16-unit network), both inside the shock guard
+(``shock-guard``, ``shock-guard-imitation``), and stiffness switching beside them as
 the cheap reference) is fed the measurements of a recorded 2 s bell412-noise run (seed 0, the
 controller's own closed loop) and ``step`` is timed over the whole stream: the mean and the
 99th percentile of the per-call time [us], best mean of 3 repeats. Small matrix products run
@@ -35,7 +36,8 @@ from mreseat_plant.simulation import simulate
 from mreseat_plant.simulation.config import SimulationConfig
 
 TARGET_US = 100.0
-CONTROLLERS = ("clipped-optimal", "predictive", "imitation", "stiffness-switching")
+CONTROLLERS = ("clipped-optimal", "predictive", "imitation", "shock-guard", "shock-guard-imitation",
+               "stiffness-switching")
 
 
 def _stream(name: str) -> list[Measurement]:
