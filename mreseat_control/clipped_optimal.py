@@ -49,6 +49,7 @@ from mreseat_control.causal_model import (
     weighting_state_space,
 )
 from mreseat_control.harmonic_predictor import HarmonicPredictor
+from mreseat_control.rotor_speed import RotorSpeedTracker
 from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_core.interfaces import Measurement
 from mreseat_core.validation import require_positive
@@ -211,6 +212,12 @@ class ClippedOptimalController:
         :class:`~mreseat_control.harmonic_predictor.HarmonicPredictor` (``memory_s``);
         ``()`` for none. The defaults are the best of the variants measured on the tuning
         seeds (docs/controllers.md, "Causal controllers near the limit").
+    track_rotor_speed
+        Follow the rotor speed (:class:`~mreseat_control.rotor_speed.RotorSpeedTracker`):
+        the harmonics' frequencies and the LQ gain's feedforward move with the estimated
+        speed scale (on a 0.5 % grid, 0.94..1.06). The seat-state part of the gain does not
+        depend on the floor model (the harmonics are not controllable), so only the
+        feedforward changes.
     config
         The simulation's config (its MRE frequency is the model's); default the default.
     plant
@@ -223,6 +230,7 @@ class ClippedOptimalController:
 
     def __init__(self, force_weight: float = 0.01, *, floor_corner_hz: float | None = 10.0,
                  harmonics_hz: tuple[float, ...] = BELL412_FREQS_HZ, memory_s: float = 1.0,
+                 track_rotor_speed: bool = True,
                  config: SimulationConfig | None = None,
                  plant: DiscretePlant | None = None, dt_s: float = 1e-3) -> None:
         self.force_weight = require_positive("force_weight", force_weight, "m/s^2 per N")
@@ -230,6 +238,10 @@ class ClippedOptimalController:
                                 else require_positive("floor_corner_hz", floor_corner_hz, "Hz"))
         self.harmonics_hz = tuple(float(f) for f in harmonics_hz)
         self.memory_s = require_positive("memory_s", memory_s, "s")
+        if not isinstance(track_rotor_speed, bool):
+            msg = f"track_rotor_speed={track_rotor_speed!r} is not a bool; expected true/false"
+            raise ParameterError(msg)
+        self.track_rotor_speed = track_rotor_speed
         self._config = config or SimulationConfig()
         self._plant = plant
         self.floor_learning = True
@@ -241,6 +253,7 @@ class ClippedOptimalController:
         """Build the model for the node's step now (not in its first control step)."""
         if abs(dt_s - self.dt_s) > 1e-12:
             self._build(require_positive("dt_s", dt_s, "s"))
+        self.prewarm_gains()
 
     def _build(self, dt_s: float) -> None:
         plant = plant_at_step(self._plant, self._config, dt_s)
@@ -255,6 +268,10 @@ class ClippedOptimalController:
                           if self.harmonics_hz else None)
         q = np.outer(c, c)
         self.gain, self.riccati = lq_gain(a, b, q, self.force_weight**2)
+        self.tracker = (RotorSpeedTracker(self.harmonics_hz, dt_s, memory_s=self.memory_s)
+                        if self.track_rotor_speed and self.harmonics_hz else None)
+        self._gains: dict[int, NDArray[np.float64]] = (
+            {} if self.tracker is None else {self.tracker.nominal_index: self.gain})
         closed = a - np.outer(b, self.gain)
         radius = float(np.max(np.abs(np.linalg.eigvals(closed))))
         if radius >= 1.0:
@@ -275,14 +292,48 @@ class ClippedOptimalController:
         """``X = [xi; w_Wk; r; h]`` after the last step (a view: copy it to keep it)."""
         return self._x
 
+    def _gain_at(self, index: int) -> NDArray[np.float64]:
+        """The LQ gain with the harmonics at the tracker's grid scale ``index``."""
+        gain = self._gains.get(index)
+        if gain is None:
+            assert self.tracker is not None
+            scale = float(self.tracker.scales[index])
+            a, b, c = floor_model(self.seat, self.floor_corner_hz,
+                                  tuple(f * scale for f in self.harmonics_hz), self.dt_s)
+            gain = lq_gain(a, b, np.outer(c, c), self.force_weight**2)[0]
+            self._gains[index] = gain
+        return gain
+
+    def prewarm_gains(self) -> None:
+        """Compute the gain of every rotor speed the tracker may choose (6 ms each): a node
+        calls it before its loop, so no control step solves a Riccati equation."""
+        if self.tracker is not None:
+            for index in range(self.tracker.scales.size):
+                self._gain_at(index)
+
     def reset(self) -> None:
-        """Forget the observer's and the Wk filter's states."""
+        """Forget the observer's and the Wk filter's states (and the rotor speed)."""
         self.observer.reset()
+        if self.tracker is not None:
+            if self.tracker.index != self.tracker.nominal_index and self.predictor is not None:
+                self.predictor.retune(self.harmonics_hz, 0.0)
+            self.tracker.reset()
+            self.gain = self._gains[self.tracker.nominal_index]
         if self.predictor is not None:
             self.predictor.reset()
         self._x[:] = 0.0
         self.last_desired_force_n = 0.0
         """The LQ force ``-K X`` [N] of the last step."""
+
+    def _track_rotor(self, time_s: float) -> None:
+        tracker, predictor = self.tracker, self.predictor
+        assert tracker is not None
+        assert predictor is not None
+        index = tracker.update(predictor.complex_amplitudes())
+        if index is not None:
+            predictor.retune(tuple(f * tracker.scale for f in self.harmonics_hz), time_s)
+            tracker.rebase(predictor.complex_amplitudes())
+            self.gain = self._gain_at(index)
 
     def step(self, measurement: Measurement, dt_s: float) -> float:
         """Estimate the state, compute the LQ force, return the nearest-force current [A]."""
@@ -302,6 +353,8 @@ class ClippedOptimalController:
             na = self._n_aug
             if self.predictor is not None:
                 self.predictor.update(measurement.time_s, floor, self.floor_learning)
+                if self.tracker is not None and self.floor_learning:
+                    self._track_rotor(measurement.time_s)
                 harmonic = self.predictor.harmonic_phasors()
                 x[na + 1::2] = harmonic.real
                 x[na + 2::2] = harmonic.imag

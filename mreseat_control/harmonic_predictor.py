@@ -112,6 +112,31 @@ class HarmonicPredictor:
         p /= lam
         self.residual_variance += (1.0 - lam) * (err * err - self.residual_variance)
 
+    def complex_amplitudes(self) -> NDArray[np.complex128]:
+        """``c_i = theta_cos - j theta_sin``: harmonic ``i`` is ``Re(c_i exp(j w_i t))``."""
+        out: NDArray[np.complex128] = self.theta[0::2] - 1j * self.theta[1::2]
+        return out
+
+    def retune(self, freqs_hz: ArrayLike, time_s: float) -> None:
+        """Move the fitted lines to ``freqs_hz`` at ``time_s`` (the last update's time),
+        re-phased so every line's present value and phasor are unchanged:
+        ``c_i' = c_i exp(j (w_i - w_i') t)``; the covariance is kept."""
+        freqs = require_finite_array("freqs_hz", freqs_hz)
+        if freqs.shape != self.freqs_hz.shape or (freqs <= 0.0).any():
+            msg = (f"freqs_hz={freqs.tolist()!r} is out of range; expected "
+                   f"{self.freqs_hz.size} frequencies > 0 Hz")
+            raise ParameterError(msg)
+        omega = 2.0 * math.pi * freqs
+        c = self.complex_amplitudes() * np.exp(1j * (self._omega - omega) * time_s)
+        self.theta[0::2] = c.real
+        self.theta[1::2] = -c.imag
+        self.freqs_hz = freqs
+        self._omega = omega
+        steps = np.arange(1, self.horizon_steps + 1) * self.dt_s
+        self._ahead = np.exp(1j * np.outer(omega, steps))
+        self._rotate = np.exp(1j * omega * self.dt_s)
+        self._phasor = np.exp(1j * omega * time_s)
+
     def amplitudes_phases(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Estimated ``A_i`` [m/s^2] and ``p_i`` [rad] of ``a0 = sum A_i sin(w_i t + p_i)``."""
         a_cos = self.theta[0::2]

@@ -51,7 +51,9 @@ class ImitationFeatures:
 
     def __init__(self, *, config: SimulationConfig | None = None,
                  plant: DiscretePlant | None = None, dt_s: float = 1e-3) -> None:
-        self.estimator = ClippedOptimalController(config=config, plant=plant, dt_s=dt_s)
+        # the features the packaged policy was trained on: the nominal rotor speed
+        self.estimator = ClippedOptimalController(config=config, plant=plant, dt_s=dt_s,
+                                                  track_rotor_speed=False)
         self.names = self._names()
         self._out = np.zeros(len(self.names))
         self._n_state = self.estimator.augmented_state.size
