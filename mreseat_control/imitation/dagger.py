@@ -26,7 +26,6 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-import scipy.optimize
 from numpy.typing import NDArray
 
 from mreseat_control.evaluation.cases import EvaluationCase
@@ -73,10 +72,9 @@ def dagger_pairs(case: EvaluationCase, seed: int, policy: ImitationPolicy, *,
         A control delay (the labels assume the command of a step acts over that step), or
         a re-solve interval longer than the horizon.
     """
-    from mreseat_control.optimal.adjoint import adjoint
-    from mreseat_control.optimal.forward import Segment, forward
-    from mreseat_control.optimal.objective import Objective, PastSums
+    from mreseat_control.optimal.objective import Objective
     from mreseat_control.optimal.problem import RecordProblem, applied_from_commands
+    from mreseat_control.optimal.window import commit, solve_window
     from mreseat_plant.simulation.run import simulate
 
     excitation = case.build_excitation(seed)
@@ -107,24 +105,10 @@ def dagger_pairs(case: EvaluationCase, seed: int, policy: ImitationPolicy, *,
         stop = min(start + horizon, n_steps)
         segment = problem.segment(start, stop, z, coil_now)
 
-        def fun(x: NDArray[np.float64], seg: Segment = segment,
-                window_past: PastSums = past) -> tuple[float, NDArray[np.float64]]:
-            tape = forward(seg, np.clip(x, 0.0, top))
-            value, gh, gm = obj.value_and_grad(window_past, tape.head_m_s2,
-                                               tape.mean_current_a)
-            return value, adjoint(seg, tape, gh, gm)
-
-        x0 = applied[start:stop]
-        res = scipy.optimize.minimize(fun, x0, jac=True, method="L-BFGS-B",
-                                      bounds=[(0.0, top)] * (stop - start),
-                                      options={"maxiter": int(max_iter),
-                                               "maxfun": 3 * int(max_iter),
-                                               "ftol": 0.0, "gtol": 1e-12})
-        best = np.clip(res.x, 0.0, top) if float(res.fun) <= fun(x0)[0] else x0
+        best, _ = solve_window(segment, obj, past, applied[start:stop], top, max_iter)
         end = min(start + every, n_steps)
         labels[start:end] = best[:end - start]
-        committed = forward(problem.segment(start, end, z, coil_now), applied[start:end])
-        past = obj.advance(past, committed.head_m_s2, committed.mean_current_a)
-        z, coil_now = committed.states[-1], committed.coil_end_a
+        past, z, coil_now = commit(problem, obj, past, start, end, z, coil_now,
+                                   applied[start:end])
     rows = np.asarray(recorder.rows[:n_steps], dtype=float)
     return RecordPairs(case.name, int(seed), rows, labels, features.names)

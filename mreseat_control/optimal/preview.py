@@ -48,14 +48,13 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.optimize
 from numpy.typing import NDArray
 
 from mreseat_control.limits import COIL_MAX_CURRENT_A
-from mreseat_control.optimal.adjoint import adjoint
-from mreseat_control.optimal.forward import Segment, forward
-from mreseat_control.optimal.objective import Objective, PastSums
+from mreseat_control.optimal.forward import Segment
+from mreseat_control.optimal.objective import Objective
 from mreseat_control.optimal.problem import RecordProblem, commands_from_applied
+from mreseat_control.optimal.window import commit, solve_window
 from mreseat_core.errors import ParameterError
 from mreseat_plant.excitation.profiles import BELL412_FREQS_HZ, FloorExcitation
 from mreseat_plant.simulation.config import SimulationConfig
@@ -208,30 +207,16 @@ def receding_horizon(excitation: FloorExcitation, config: SimulationConfig | Non
         segment = Segment(table=problem.table, inputs=inputs, z0=z, coil=problem.coil,
                           coil_start_a=coil_now)
 
-        def fun(x: NDArray[np.float64], seg: Segment = segment,
-                window_past: PastSums = past) -> tuple[float, NDArray[np.float64]]:
-            tape = forward(seg, np.clip(x, 0.0, top))
-            value, gh, gm = obj.value_and_grad(window_past, tape.head_m_s2,
-                                               tape.mean_current_a)
-            return value, adjoint(seg, tape, gh, gm)
-
-        x0 = plan[:stop - start]
-        res = scipy.optimize.minimize(fun, x0, jac=True, method="L-BFGS-B",
-                                      bounds=[(0.0, top)] * (stop - start),
-                                      options={"maxiter": int(max_iter),
-                                               "maxfun": 3 * int(max_iter),
-                                               "ftol": 0.0, "gtol": 1e-12})
-        best = np.clip(res.x, 0.0, top) if float(res.fun) <= fun(x0)[0] else x0
+        best, nit = solve_window(segment, obj, past, plan[:stop - start], top, max_iter)
         plans += 1
-        iterations += int(res.nit)
+        iterations += nit
         end = min(start + every, n_steps)
         applied[start:end] = best[:end - start]
         rest = best[end - start:]
         plan = np.concatenate([rest, np.full(horizon - rest.size,
                                              rest[-1] if rest.size else 0.0)])
-        committed = forward(problem.segment(start, end, z, coil_now), applied[start:end])
-        past = obj.advance(past, committed.head_m_s2, committed.mean_current_a)
-        z, coil_now = committed.states[-1], committed.coil_end_a
+        past, z, coil_now = commit(problem, obj, past, start, end, z, coil_now,
+                                   applied[start:end])
     commands = commands_from_applied(problem, applied)
     aw = _resimulated_aw(excitation, problem, commands)
     return PreviewResult(preview_s=float(preview_s), replan_s=every / fs, horizon_s=horizon / fs,
