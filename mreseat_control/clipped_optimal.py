@@ -329,7 +329,9 @@ class ClippedOptimalController:
         tracker, predictor = self.tracker, self.predictor
         assert tracker is not None
         assert predictor is not None
-        index = tracker.update(predictor.complex_amplitudes())
+        if not tracker.step():
+            return
+        index = tracker.check(predictor.complex_amplitudes())
         if index is not None:
             predictor.retune(tuple(f * tracker.scale for f in self.harmonics_hz), time_s)
             tracker.rebase(predictor.complex_amplitudes())

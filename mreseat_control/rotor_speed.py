@@ -17,8 +17,10 @@ the fitted complex amplitude ``c_i = theta_cos - j theta_sin`` turns at ``d_i`` 
 exponentially weighted RLS is a first-order low-pass of the rotating phasor: its output
 lags and shrinks, but turns at the same rate). All N/rev lines scale with the rotor, so
 ``d_i / w_i`` is the same for every line: the relative speed error ``s_true / s_model - 1``.
-Per step ``z_i = c_i[k] conj(c_i[k-1])`` is averaged exponentially (``drift_time_constant_s``)
-to ``Z_i``, whose angle over ``w_i dt`` is line ``i``'s relative drift ``e_i``; the estimate
+Every ``check_s`` (10 ms: ``M`` samples) ``z_i = c_i[k] conj(c_i[k-M])`` is averaged
+exponentially (``drift_time_constant_s``) to ``Z_i``, whose angle over ``w_i M dt`` is line
+``i``'s relative drift ``e_i`` (a 3 % error turns the 8/rev fit by 0.08 rad in 10 ms: far from
+a wrap); the estimate
 is their weighted mean ``e``, weights ``(w_i |c_i|)^2`` (the inverse variance of the rate
 error a phase jitter of the fit gives). On a floor without the lines (noise only) the fitted
 phasors wander at random: the lines' drifts disagree, and the rule below does not move.
@@ -67,11 +69,16 @@ class RotorSpeedTracker:
         Time constant of the drift average [s].
     settle_s
         Least time between two changes of the scale [s].
+    check_s
+        Interval of the drift measurement and the decision [s] (the fit's phasors turn by
+        far less than a radian in it; the control step pays for a check only every
+        ``check_s``).
     """
 
     def __init__(self, freqs_hz: ArrayLike, dt_s: float, *, memory_s: float = 1.0,
                  scale_range: tuple[float, float] = (0.94, 1.06), scale_step: float = 0.005,
-                 drift_time_constant_s: float = 0.5, settle_s: float = 1.0) -> None:
+                 drift_time_constant_s: float = 0.5, settle_s: float = 1.0,
+                 check_s: float = 0.01) -> None:
         freqs = require_finite_array("freqs_hz", freqs_hz)
         if freqs.ndim != 1 or freqs.size == 0 or (freqs <= 0.0).any():
             msg = f"freqs_hz={freqs.tolist()!r} is out of range; expected frequencies > 0 Hz"
@@ -87,7 +94,8 @@ class RotorSpeedTracker:
                           math.floor((high - 1.0) / self.scale_step + 1e-9) + 1, dtype=float)
         self.scales: NDArray[np.float64] = 1.0 + self.scale_step * steps
         self.nominal_index = int(np.argmin(np.abs(self.scales - 1.0)))
-        self._beta = min(1.0, self.dt_s / require_positive(
+        self._check_steps = max(1, round(require_positive("check_s", check_s, "s") / dt_s))
+        self._beta = min(1.0, self._check_steps * self.dt_s / require_positive(
             "drift_time_constant_s", drift_time_constant_s, "s"))
         self._settle_steps = max(1, round(require_positive("settle_s", settle_s, "s") / dt_s))
         self._warmup_steps = round(3.0 * require_positive("memory_s", memory_s, "s") / dt_s)
@@ -101,10 +109,10 @@ class RotorSpeedTracker:
         self.estimate = math.nan
         """The last relative speed error ``e`` (nan while no line stands out)."""
         self.agreement = 0.0
-        self.lines_effective = 0.0
-        """Kish's effective number of lines in the weighted estimate."""
         """``|e|`` over its standard error across the lines (all N/rev lines drift by the
         same relative rate when the rotor speed changes; noise drifts them apart)."""
+        self.lines_effective = 0.0
+        """Kish's effective number of lines in the weighted estimate."""
         self._previous: NDArray[np.complex128] | None = None
         self._drift = np.zeros(self.freqs_hz.size, dtype=complex)
         self._since = 0
@@ -124,20 +132,29 @@ class RotorSpeedTracker:
         self._since = 0
         self._agreed_steps = 0
 
+    def step(self) -> bool:
+        """Count one sample; True when a check is due now (:meth:`check` with this step's
+        fitted amplitudes)."""
+        self._steps += 1
+        self._since += 1
+        return self._steps % self._check_steps == 0
+
     def update(self, amplitudes: NDArray[np.complex128]) -> int | None:
-        """Take this step's fitted ``c_i``; the new grid index when the scale is to change
-        now, else None."""
+        """:meth:`step` and, when due, :meth:`check` of this step's fitted ``c_i``."""
+        return self.check(amplitudes) if self.step() else None
+
+    def check(self, amplitudes: NDArray[np.complex128]) -> int | None:
+        """Take the fitted ``c_i`` of a due step; the new grid index when the scale is to
+        change now, else None."""
         previous = self._previous
         self._previous = amplitudes.copy()
-        self._since += 1
-        self._steps += 1
         if previous is None:
             return None
-        if self._steps == self._warmup_steps:  # the fit's start transient turns them too
-            self._drift[:] = 0.0
+        if self._steps - self._check_steps < self._warmup_steps <= self._steps:
+            self._drift[:] = 0.0  # the fit's start transient turns them too
         self._drift += self._beta * (amplitudes * np.conj(previous) - self._drift)
         omega = 2.0 * math.pi * self.freqs_hz * self.scale
-        rates = np.angle(self._drift) / (omega * self.dt_s)
+        rates = np.angle(self._drift) / (omega * self._check_steps * self.dt_s)
         # inverse-variance weights: a phase jitter turns into a rate error / w_i
         weight = (np.abs(amplitudes) * omega) ** 2
         total = float(weight.sum())
@@ -149,7 +166,7 @@ class RotorSpeedTracker:
         self.agreement = (abs(self.estimate) / spread * math.sqrt(self.lines_effective)
                           if spread > 0.0 else math.inf)
         agreed = self.lines_effective >= 2.0 and self.agreement >= 3.0
-        self._agreed_steps = self._agreed_steps + 1 if agreed else 0
+        self._agreed_steps = self._agreed_steps + self._check_steps if agreed else 0
         if (self._steps < self._warmup_steps or self._since < self._settle_steps
                 or self._agreed_steps < self._settle_steps):
             return None
