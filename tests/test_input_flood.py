@@ -85,11 +85,14 @@ def test_a_command_flood_is_rate_limited_counted_and_named(tmp_path: Path) -> No
     bag = tmp_path / "flood"
     info = bag_info(bag)
     # the recorder records the flood too (about 18 kmsg/s beside the loop's topics, near its
-    # measured capacity): a few states may be lost, each one counted (independent count: the
-    # states the bag holds against the steps taken, + the end-of-run marker)
+    # measured capacity): states may be lost, each one counted (independent count: the
+    # states the bag holds against the steps taken, + the end-of-run marker). How many is
+    # a matter of spare CPU: 1-16 of 2000 on an idle VM, 63-94 with another job on the
+    # second core (docs/safety.md); the bound catches a recorder that drowns (the issue's
+    # unguarded flood lost 17 %)
     states = info["topics"]["/suspension/state"]["count"]
     assert info["lost_states"] == summary["steps"] + 1 - states, info
-    assert info["lost_states"] <= 0.01 * summary["steps"], info
+    assert info["lost_states"] <= 0.1 * summary["steps"], info
     assert info["missing_commands"] == 0, info
     print(f"flood: {info['lost_states']} of {summary['steps']} states lost in the bag, counted")
     # every controller command is in the bag (skyhook commands 0 or 2 A, the flood 1.7 A);
