@@ -147,6 +147,27 @@ def test_lockstep_graph_reproduces_offline(controller: str, skyhook_run: dict[st
 
 
 @pytest.mark.lockstep
+def test_lockstep_graph_runs_the_shock_guard_through_the_bump(tmp_path: Path) -> None:
+    """The controller node runs ``shock-guard`` (registry name, prewarmed: clipped-optimal's
+    gains for every rotor speed) as offline does on Eq. 5-52's bump, and its 0 A window is
+    in the bag: from the onset (0.6 s) to the end (0.8 s) + the 0.12 s hold."""
+    from mreseat_control.shock_guard import DEFAULT_HOLD_S
+
+    result, err = launch("scenario.launch.yaml", {
+        "controller": "shock-guard", "profile": "bump", "duration_s": DURATION_S,
+        "bag_dir": tmp_path, "bag_name": "run", "summary_path": tmp_path / "s.json",
+    }, ros_env())
+    assert result["returncode"] == 0, err[-3000:]
+    rec = read_recording(tmp_path / "run")
+    offline = simulate(make_excitation("bump", DURATION_S, FS_HZ, 0),
+                       make_controller("shock-guard"), SimulationConfig(), engine="step")
+    _assert_matches_offline(rec, offline)
+    onset, release = 600, round((0.8 + DEFAULT_HOLD_S) * FS_HZ)
+    assert np.all(rec.command_current_a[onset:release] == 0.0)
+    assert np.any(rec.command_current_a[release:N] > 0.0)  # clipped-optimal again after it
+
+
+@pytest.mark.lockstep
 def test_the_plotjuggler_layout_plots_diagnostics_the_bag_holds(
         skyhook_run: dict[str, Any]) -> None:
     """Every /diagnostics series of layouts/mreseat.plotjuggler.xml is one PlotJuggler
