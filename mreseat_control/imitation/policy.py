@@ -14,7 +14,6 @@ bang-bang; this is its on/off decision).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -25,6 +24,7 @@ from mreseat_control.imitation.features import FEATURE_SET
 from mreseat_control.imitation.network import PolicyNetwork
 from mreseat_control.limits import COIL_MAX_CURRENT_A
 from mreseat_core.errors import ConfigError, ParameterError
+from mreseat_core.json_file import read_json_file, write_json_file
 
 __all__ = ["IMITATION_SCHEMA", "IMITATION_SCHEMA_VERSION", "OUTPUT_MODES", "ImitationPolicy",
            "default_policy_path", "load_policy", "save_policy"]
@@ -146,27 +146,12 @@ def save_policy(path: str | Path, policy: ImitationPolicy) -> Path:
     """Write ``policy`` as a versioned JSON document; returns the path."""
     from mreseat_core.strict_json import strict_json
 
-    target = Path(path)
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_text(strict_json(policy.to_dict(), indent=1) + "\n", encoding="utf-8")
-    except OSError as err:
-        msg = f"cannot write the imitation policy to {str(target)!r}: {err}"
-        raise ConfigError(msg) from err
-    return target
+    return write_json_file(path, strict_json(policy.to_dict(), indent=1),
+                           "the imitation policy")
 
 
 def load_policy(path: str | Path | None = None) -> ImitationPolicy:
     """Read a policy written by :func:`save_policy` (default: the packaged file)."""
     source = default_policy_path() if path is None else Path(path)
-    try:
-        text = source.read_text(encoding="utf-8")
-    except OSError as err:
-        msg = f"cannot read the imitation policy from {str(source)!r}: {err}"
-        raise ConfigError(msg) from err
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as err:
-        msg = f"{source}: not valid JSON ({err})"
-        raise ConfigError(msg) from err
+    data = read_json_file(source, "the imitation policy")
     return ImitationPolicy.from_dict(data, where=str(source))

@@ -14,6 +14,7 @@ from pathlib import Path
 from mreseat_control.fnn.learning import THESIS_LEARNING_RATE
 from mreseat_control.fnn.parameters import N_SETS, FnnParameters
 from mreseat_core.errors import ConfigError, ParameterError
+from mreseat_core.json_file import read_json_file, write_json_file
 from mreseat_core.validation import require_non_negative
 
 __all__ = [
@@ -110,14 +111,7 @@ def default_parameters_path() -> Path:
 
 def save_parameters(path: str | Path, params: PsoFnnParameters) -> Path:
     """Write ``params`` as a versioned JSON document; returns the path."""
-    target = Path(path)
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_text(json.dumps(params.to_dict(), indent=2) + "\n", encoding="utf-8")
-    except OSError as err:
-        msg = f"cannot write PSO-FNN parameters to {str(target)!r}: {err}"
-        raise ConfigError(msg) from err
-    return target
+    return write_json_file(path, json.dumps(params.to_dict(), indent=2), "PSO-FNN parameters")
 
 
 def load_parameters(path: str | Path | None = None) -> PsoFnnParameters:
@@ -132,14 +126,5 @@ def load_parameters(path: str | Path | None = None) -> PsoFnnParameters:
             return PsoFnnParameters(training={"source": "thesis section 5.5.2"})
     else:
         source = Path(path)
-    try:
-        text = source.read_text(encoding="utf-8")
-    except OSError as err:
-        msg = f"cannot read PSO-FNN parameters from {str(source)!r}: {err}"
-        raise ConfigError(msg) from err
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as err:
-        msg = f"{source}: not valid JSON ({err})"
-        raise ConfigError(msg) from err
+    data = read_json_file(source, "PSO-FNN parameters")
     return PsoFnnParameters.from_dict(data, where=str(source))
