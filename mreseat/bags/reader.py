@@ -346,14 +346,15 @@ def _lost_states(reader: Any, connections: list[Any]) -> int:
 
 def _drain_cut(reader: Any) -> bool:
     """True when a recorder's status in the bag's ``/diagnostics`` says ``drain_cut: yes``
-    (the raw CDR is searched for the key first: most bags need no deserialisation)."""
+    (the raw CDR is searched for the status text a cut writes first: every recorder status
+    carries the key, only a cut one the text, so an uncut bag deserialises nothing)."""
     conns = [c for c in reader.connections if c.topic.lstrip("/").endswith("diagnostics")
              and c.msgtype == "diagnostic_msgs/msg/DiagnosticArray"]
     if not conns:
         return False
     store = _typestore()
     for conn, _, raw in reader.messages(connections=conns):
-        if b"drain_cut" not in raw:
+        if b"the drain was cut" not in raw:
             continue
         array = store.deserialize_cdr(bytes(raw), conn.msgtype)
         for status in array.status:
