@@ -384,12 +384,15 @@ GAPPY = r"""
 import time
 import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 rclpy.init()
 node = rclpy.create_node("gappy")
 state = node.create_publisher(JointTrajectory, "/suspension/state",
                               QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+# the coil driver's writer, idle: the recorder reads states once it is matched
+driver = node.create_publisher(Float64, "/coil/current", QoSProfile(depth=100))
 while state.get_subscription_count() == 0:
     rclpy.spin_once(node, timeout_sec=0.05)
 time.sleep(0.5)

@@ -380,7 +380,9 @@ class PlantNode(ManagedGraphNode):
         readers = 2 if self.params.wait_for_recorder else 1
         matched = self.reliable_subscription_count(self._state_pub)
         if matched < readers:
-            who = "the controller and the recorder" if readers == 2 else "the controller"
+            who = ("the controller and the recorder, which reads the states once it has "
+                   "matched the writers of the commands and of the coil current"
+                   if readers == 2 else "the controller")
             missing.append(f"{matched} of {readers} readers of {self._state_pub.topic_name} "
                            f"({who})")
         if self._current_sub.get_publisher_count() < 1:

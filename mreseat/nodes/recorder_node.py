@@ -54,12 +54,21 @@ from mreseat.runtime.spin import run_node
 from mreseat_core.errors import BagError, ParameterError
 from mreseat_msgs_py.conversions import message_class
 from mreseat_msgs_py.qos import qos_profile
-from mreseat_msgs_py.topics import COIL_CURRENT_CMD, DIAGNOSTICS, SUSPENSION_STATE, TOPICS
+from mreseat_msgs_py.topics import (
+    COIL_CURRENT,
+    COIL_CURRENT_CMD,
+    DIAGNOSTICS,
+    SUSPENSION_STATE,
+    TOPICS,
+)
 from mreseat_msgs_py.wire import is_end_of_run_cdr
 
 __all__ = ["RecorderNode", "RecorderParameters", "create_node", "main"]
 
 LOG_TIMES = ("stamp", "wall")
+
+WRITERS_CHECK_PERIOD_S = 0.005
+"""How often the deferred state subscription checks for its writers [s, wall clock]."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,6 +87,12 @@ class RecorderParameters:
         "Also record any other topic that appears, checking every this many seconds (0 = off)",
         low=0.0,
         high=60.0,
+    )
+    states_after_writers: bool = param(
+        True,
+        "Subscribe to suspension/state only once the writers of coil/current_cmd and "
+        "coil/current (as remapped) are matched: the plant starts a run only when the "
+        "recorder reads its states, so no run starts whose first commands the bag would miss",
     )
     log_time: str = param(
         "stamp",
@@ -169,7 +184,14 @@ class RecorderNode(GraphNode):
         self._subs: dict[str, Any] = {}
         self._conns: dict[str, Any] = {}
         self.counts: dict[str, int] = {}
+        self._deferred: dict[str, Any] = {}
         names = self.params.topics or tuple(s.name for s in TOPICS.values() if s.recorded)
+        resolved_names = {self.resolve_topic_name(name) for name in names}
+        self._writers_first = (
+            [self.resolve_topic_name(spec.name) for spec in (COIL_CURRENT_CMD, COIL_CURRENT)
+             if self.resolve_topic_name(spec.name) in resolved_names]
+            if self.params.states_after_writers and self._state_topic in resolved_names
+            else [])
         for topic_name in names:
             spec = TOPICS.get(topic_name.lstrip("/")) or TOPICS.get(topic_name)
             if spec is None:
@@ -178,7 +200,13 @@ class RecorderNode(GraphNode):
             self._record(
                 topic_name, spec.msg_type, qos_profile(spec, keep_all=True),
                 sim_stamped=spec.name != DIAGNOSTICS.name,
+                defer=bool(self._writers_first) and spec.name == SUSPENSION_STATE.name,
             )
+        if self._deferred:
+            self._gate_timer = self.create_timer(WRITERS_CHECK_PERIOD_S, self._open_gate)
+            self.get_logger().info(
+                f"reading {self._state_topic} once writers of "
+                f"{' and '.join(self._writers_first)} are matched (states_after_writers)")
         if self.params.discover_period_s > 0.0:
             self.create_timer(self.params.discover_period_s, self._discover)
         if self.params.chunk_period_s > 0.0:
@@ -191,8 +219,11 @@ class RecorderNode(GraphNode):
         self.get_logger().info(f"recording {len(self._subs)} topics into {self.bag_path}")
 
     def _record(
-        self, topic_name: str, msg_type: str, qos: QoSProfile, *, sim_stamped: bool = False
+        self, topic_name: str, msg_type: str, qos: QoSProfile, *, sim_stamped: bool = False,
+        defer: bool = False,
     ) -> None:
+        """Add the bag's connection of ``topic_name`` and subscribe (``defer``: the
+        subscription waits for :meth:`_open_gate`)."""
         resolved = self.resolve_topic_name(topic_name)
         if resolved in self._subs:
             return
@@ -213,9 +244,28 @@ class RecorderNode(GraphNode):
                      graph: bool = sim_stamped) -> None:
             self._write(topic, data, offset, graph)
 
-        self._subs[resolved] = self.create_subscription(
-            message_class(msg_type), topic_name, callback, qos, raw=True
-        )
+        def subscribe() -> Any:
+            return self.create_subscription(
+                message_class(msg_type), topic_name, callback, qos, raw=True)
+
+        if defer:
+            self._subs[resolved] = None
+            self._deferred[resolved] = subscribe
+        else:
+            self._subs[resolved] = subscribe()
+
+    def _open_gate(self) -> None:
+        """Subscribe to the states once every writer in :attr:`_writers_first` is matched
+        (the controller's commands, the coil driver's current): the plant waits for this
+        reader, so its run starts only when the bag can hold every command and current."""
+        if any(self._subs[topic].get_publisher_count() < 1 for topic in self._writers_first):
+            return
+        self._gate_timer.cancel()
+        for topic, subscribe in self._deferred.items():
+            self._subs[topic] = subscribe()
+        self._deferred.clear()
+        self.get_logger().info(
+            f"writers of {', '.join(self._writers_first)} matched: reading {self._state_topic}")
 
     def _write(self, topic: str, data: bytes, offset: int | None, graph: bool) -> None:
         if not self._open:
@@ -323,6 +373,8 @@ class RecorderNode(GraphNode):
         values["state_gaps"] = self._state_gaps.gaps
         values["missing_commands"] = self._commands.missing
         values["drain_cut"] = "yes" if self.drain_problem else "no"
+        values["states_read"] = "no: waiting for writers of " + " and ".join(
+            self._writers_first) if self._deferred else "yes"
         values["bag_path"] = str(self.bag_path)
         return values
 
