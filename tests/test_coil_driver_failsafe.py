@@ -431,8 +431,14 @@ def test_standin_amplifier_has_the_same_watchdog_and_logs_its_zero(
         ramp = [c for t, c, e in after if trip[0] <= t <= zero[0] and e in ("ramp", "zero")]
         assert ramp[-1] == 0.0
         assert all(0.0 <= a - b <= 0.2 + 1e-9 for a, b in itertools.pairwise(ramp))
+        # the ramp is counted in the stand-in's ticks: on a loaded machine a tick the OS ran
+        # late stretches it in wall time by that lateness, which its own log shows
+        ticks = [t for t, _, e in rows if trip[0] <= t <= zero[0]]
+        late_s = sum(max(0.0, b - a - DT_S) for a, b in itertools.pairwise(ticks))
+        print(f"standin: 0 A {1e3 * (zero[0] - t_last):.1f} ms after the last command, its "
+              f"ticks {1e3 * late_s:.1f} ms late in the ramp")
         assert zero[0] - t_last <= (TIMEOUT_S + _ramp_time_s(1.5, SLEW_A_PER_S) + DT_S
-                                    + SCHED_TOLERANCE_S)
+                                    + SCHED_TOLERANCE_S + late_s)
         assert probe.currents[-1][1] == 0.0  # and what it published says so
         # resume, then SIGTERM while commanded: its last applied current is 0 A
         probe.spin(0.3, 1.0)

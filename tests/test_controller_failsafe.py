@@ -53,6 +53,8 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 STATE_TIMEOUT_S = 0.02  # the node's default
 CHECK_PERIOD_S = 0.005  # mreseat.actuation.stale_input.check_period_s(0.02)
+MARKER_STATE_TIMEOUT_S = 0.05
+"""``state_timeout_s`` of the end-of-run marker's test."""
 SCHEDULING_ALLOWANCE_S = 0.010
 """Wake-up delay of the controller's check timer allowed on top of the bound."""
 HOP_ALLOWANCE_S = 0.005
@@ -140,7 +142,7 @@ class Listener:
         self.commands: list[tuple[float, float]] = []
         self.diagnostics: list[tuple[float, int, str, dict[str, str]]] = []
         self.status_name = f"{namespace}/controller"
-        self.node.create_subscription(
+        self.command_sub = self.node.create_subscription(
             Float64, f"{namespace}/{COIL_CURRENT_CMD.name}",
             lambda m: self.commands.append((time.monotonic(), float(m.data))),
             qos_profile(COIL_CURRENT_CMD))
@@ -194,15 +196,22 @@ def _fifo_allowed() -> bool:
     return os.geteuid() == 0 or resource.getrlimit(resource.RLIMIT_RTPRIO)[0] >= FIFO_PRIORITY
 
 
-def _start_controller(env: dict[str, str]) -> Any:
+def _start_controller(env: dict[str, str], *extra: str) -> Any:
     fifo = ["-p", f"thread_priority:={FIFO_PRIORITY}"] if _fifo_allowed() else []
     return start([sys.executable, "-m", "mreseat.nodes.controller_node", "--ros-args",
                   "-r", f"__ns:={env['NS']}", "-r", f"suspension/state:={STATE_TOPIC}",
                   "-p", "time_mode:=realtime", "-p", "controller:=skyhook",
-                  "-p", "diagnostics_period_s:=0.1", *fifo], env)
+                  "-p", "diagnostics_period_s:=0.1", *fifo, *extra], env)
 
 
-def _start_states(env: dict[str, str], *end: str) -> Any:
+def _start_states(env: dict[str, str], listener: Listener, *end: str) -> Any:
+    """The state source, once the controller's command writer is matched at the listener:
+    the source waits for the controller only, and a command sent before the listener is
+    matched is lost to it (DDS matches each pair of participants on its own). A loaded CI
+    run's listener saw its first 0 A after 16 of 1000 states: commands lost before the
+    match, or a stale trip on a source hiccup (the marker's test now reports which)."""
+    assert listener.spin_until(lambda: listener.command_sub.get_publisher_count() >= 1,
+                               60.0), "the controller's command writer never matched"
     return start([sys.executable, str(Path(__file__).resolve()), "--publish-states",
                   env["NS"], *end], env)
 
@@ -215,7 +224,7 @@ def test_stale_state_input_commands_0a_holds_it_and_resumes(
         ros: tuple[dict[str, str], Listener]) -> None:
     env, listener = ros
     controller = _start_controller(env)
-    source = _start_states(env)
+    source = _start_states(env, listener)
     stopped = False
     try:
         assert listener.spin_until(lambda: _on_commands(listener) >= 500, 60.0), \
@@ -282,20 +291,25 @@ def test_stale_state_input_commands_0a_holds_it_and_resumes(
 
 def test_end_of_run_marker_commands_0a_once_without_a_trip_and_a_new_run_resumes(
         ros: tuple[dict[str, str], Listener]) -> None:
-    """The plant's end-of-run marker after 1000 states, then 0.6 s without states (30 times
+    """The plant's end-of-run marker after 1000 states, then 1.5 s without states (30 times
     ``state_timeout_s``), then a second run: one 0 A, no stale trip, ``/diagnostics`` OK
     throughout, and 2 A again for the second run's states."""
     env, listener = ros
-    controller = _start_controller(env)
-    source = _start_states(env, "1000", "0.6")
+    # 50 ms: a hiccup of the state source on a loaded machine trips the default 20 ms (a trip
+    # this test would then report as the marker's); the pause is 30 times the timeout
+    controller = _start_controller(env, "-p", f"state_timeout_s:={MARKER_STATE_TIMEOUT_S}")
+    source = _start_states(env, listener, "1000", f"{30 * MARKER_STATE_TIMEOUT_S:g}")
     try:
         assert listener.spin_until(lambda: any(c == 0.0 for _, c in listener.commands), 60.0), \
             "no 0 A after the end-of-run marker"
         zero_at = next(i for i, (_, c) in enumerate(listener.commands) if c == 0.0)
-        assert zero_at == 1000  # the first run's states were all answered, then 0 A
+        if zero_at != 1000:  # the first run's states were all answered, then 0 A
+            out = stop(controller)
+            pytest.fail(f"0 A after {zero_at} of the 1000 states; the controller's log: "
+                        f"{out[-3000:]}")
         assert {c for _, c in listener.commands[:zero_at]} == {ON_CURRENT_A}
         n_diag = len(listener.diagnostics)
-        listener.spin_for(0.4)  # the pause: nothing but that one 0 A
+        listener.spin_for(0.8 * 30 * MARKER_STATE_TIMEOUT_S)  # the pause: only that one 0 A
         assert [c for _, c in listener.commands[zero_at:]] == [0.0]
         assert listener.spin_until(
             lambda: sum(1 for _, c in listener.commands[zero_at:] if c == ON_CURRENT_A) >= 200,
@@ -319,7 +333,7 @@ def test_a_stopped_controller_ends_on_0a(ros: tuple[dict[str, str], Listener],
                                          sig: signal.Signals) -> None:
     env, listener = ros
     controller = _start_controller(env)
-    source = _start_states(env)
+    source = _start_states(env, listener)
     try:
         assert listener.spin_until(lambda: _on_commands(listener) >= 300, 60.0), \
             "no skyhook commands arrived"

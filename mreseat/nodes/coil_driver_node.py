@@ -161,7 +161,7 @@ class CoilDriverNodeParameters:
     )
     input_rate_factor: float = param(
         INPUT_RATE_FACTOR, "Real time: commands admitted at most at input_rate_factor x "
-        "rate_hz on average (bursts of 100); more are dropped unparsed, counted, WARN "
+        "rate_hz on average (bursts of 1 s of the loop); more are dropped unparsed, counted, WARN "
         "(0 = no limit; lock-step: none, each command is answered)", low=0.0, high=1000.0,
     )
 
@@ -249,9 +249,12 @@ class CoilDriverNode(ManagedGraphNode):
         )
         self.command_topic = self._sub.topic_name
         """The resolved (remapped) command topic, the name the watchdog reports."""
+        # the burst is a second of the loop: the backlog after the driver's own stall (a
+        # loaded machine) is admitted, not reported as a flood
         self._command_guard = self.guard_input(
             self.command_topic, input_rate_hz(self.params.input_rate_factor,
-                                              self.params.rate_hz, self._realtime))
+                                              self.params.rate_hz, self._realtime),
+            burst=max(100, round(self.params.rate_hz)))
         self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         self._tick_timer = None
         self._deadline_timer = None

@@ -159,7 +159,7 @@ class ControllerNodeParameters:
     )
     input_rate_factor: float = param(
         INPUT_RATE_FACTOR, "Real time: states admitted at most at input_rate_factor x "
-        "rate_hz on average (bursts of 100); more are dropped unparsed, counted, WARN "
+        "rate_hz on average (bursts of 1 s of the loop); more are dropped unparsed, counted, WARN "
         "(0 = no limit; lock-step: none, the plant paces the loop)", low=0.0, high=1000.0,
     )
 
@@ -258,10 +258,12 @@ class ControllerNode(ManagedGraphNode):
             JointTrajectory, SUSPENSION_STATE.name, self._on_state,
             qos_profile(SUSPENSION_STATE), raw=True,  # parsed by mreseat_msgs_py.wire
         )
+        # the burst is a second of the loop, as the plant's and the driver's guards
         self._state_guard = self.guard_input(
             self._state_sub.topic_name,
             input_rate_hz(self.params.input_rate_factor, self._rate_hz,
-                          self.params.time_mode == "realtime"))
+                          self.params.time_mode == "realtime"),
+            burst=max(100, round(self._rate_hz)))
         self._limit_sub = self.create_subscription(
             Float64, COIL_CURRENT_LIMIT.name, self._on_limit, qos_profile(COIL_CURRENT_LIMIT))
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
