@@ -12,13 +12,12 @@ one, and the recorder's own log.
 from __future__ import annotations
 
 import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
-from _ros_harness import ros_env, start, stop
+from _ros_harness import ros_env, start, stop, wait_for
 
 pytestmark = pytest.mark.ros
 
@@ -61,15 +60,6 @@ def _recorder_seen(node: Any) -> bool:
                for info in node.get_subscriptions_info_by_topic(COMMAND))
 
 
-def _until(predicate: Any, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
-
-
 def test_the_recorder_reads_states_only_once_command_and_current_writers_are_matched(
         tmp_path: Path, probe: tuple[dict[str, str], Any]) -> None:
     from std_msgs.msg import Float64
@@ -80,15 +70,15 @@ def test_the_recorder_reads_states_only_once_command_and_current_writers_are_mat
     env, node = probe
     recorder = _recorder(tmp_path, env)
     try:
-        assert _until(lambda: _recorder_seen(node), 60.0), "the recorder never came up"
+        assert wait_for(lambda: _recorder_seen(node), 60.0), "the recorder never came up"
         # no writers: its other readers are there, the state reader is not
-        assert not _until(lambda: _state_readers(node) > 0, QUIET_S)
+        assert not wait_for(lambda: _state_readers(node) > 0, QUIET_S)
         command_writer = node.create_publisher(Float64, COMMAND, qos_profile(COIL_CURRENT_CMD))
-        assert not _until(lambda: _state_readers(node) > 0, QUIET_S), \
+        assert not wait_for(lambda: _state_readers(node) > 0, QUIET_S), \
             "states read with the coil driver's writer missing"
-        assert _until(lambda: command_writer.get_subscription_count() >= 1, 10.0)
+        assert wait_for(lambda: command_writer.get_subscription_count() >= 1, 10.0)
         node.create_publisher(Float64, CURRENT, qos_profile(COIL_CURRENT))
-        assert _until(lambda: _state_readers(node) == 1, 10.0), \
+        assert wait_for(lambda: _state_readers(node) == 1, 10.0), \
             "no state reader after both writers appeared"
     finally:
         out = stop(recorder)
@@ -103,7 +93,7 @@ def test_without_the_gate_the_states_are_read_at_once(
     env, node = probe
     recorder = _recorder(tmp_path, env, "-p", "states_after_writers:=false")
     try:
-        assert _until(lambda: _state_readers(node) == 1, 60.0)
+        assert wait_for(lambda: _state_readers(node) == 1, 60.0)
     finally:
         out = stop(recorder)
     assert "once writers of" not in out, out
