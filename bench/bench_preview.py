@@ -3,8 +3,9 @@
     .venv/bin/python bench/bench_preview.py [--json] [--cases noise:0,bell412-noise:0,...]
         [--previews-ms 0,10,50,200,1000] [--replan-ms 50] [--horizon-ms 1000] [--max-iter 40]
 
-For each case (the evaluation's tuning records: ``noise`` and ``bell412-noise`` 10 s, the
-``bump`` 2 s, their ``case.config()``), the receding-horizon optimum of
+For each case (by default the evaluation's tuning records ``noise`` and ``bell412-noise``
+10 s and the ``bump`` 2 s; any evaluation case by name, e.g. ``'bump 0.4 s:0'``; their
+``case.config()``), the receding-horizon optimum of
 :func:`mreseat_control.optimal.preview.receding_horizon`: re-planned every ``R`` from the
 true plant, coil and Wk-filter state over ``H``, knowing the true floor ``P`` ms ahead and a
 forecast beyond (``zero``: floor acceleration 0, the conditional mean of the noise; on
@@ -53,14 +54,15 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="one JSON document on stdout")
     parser.add_argument("--cases", default=DEFAULT_CASES,
-                        help="comma-separated CASE:SEED of the tuning cases")
+                        help="comma-separated CASE:SEED of the tuning or held-out cases "
+                        "(e.g. 'bump 0.4 s:0')")
     parser.add_argument("--previews-ms", default=DEFAULT_PREVIEWS_MS)
     parser.add_argument("--replan-ms", type=float, default=50.0)
     parser.add_argument("--horizon-ms", type=float, default=1000.0)
     parser.add_argument("--max-iter", type=int, default=40)
     args = parser.parse_args(argv)
 
-    from mreseat_control.evaluation.cases import tuning_cases
+    from mreseat_control.evaluation.cases import held_out_cases, tuning_cases
     from mreseat_control.optimal.limit import semi_active_limit
     from mreseat_control.optimal.preview import receding_horizon
     from mreseat_control.registry import make_controller
@@ -69,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     from mreseat_plant.simulation.metrics import compute_metrics
     from mreseat_plant.simulation.run import simulate
 
-    by_name = {c.name: c for c in tuning_cases()}
+    by_name = {c.name: c for c in (*tuning_cases(), *held_out_cases())}
     try:
         cases = _parse_cases(args.cases)
         previews = [float(p) for p in args.previews_ms.split(",")]
@@ -78,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     bad = [name for name, _ in cases if name not in by_name]
     if bad or any(p < 0 for p in previews):
-        print(f"error: cases {bad} are not tuning cases ({sorted(by_name)}), or a preview is "
+        print(f"error: cases {bad} are not evaluation cases ({sorted(by_name)}), or a preview is "
               f"negative ({previews})", file=sys.stderr)
         return 2
     jobs = []

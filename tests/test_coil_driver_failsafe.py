@@ -24,6 +24,11 @@ executors and of this process's loop, on a 2-vCPU VM that runs other tests at th
 10 ms is half the timeout: a driver that trips late by a whole timeout, holds the current,
 or ramps slower than its slew still fails.
 
+**A loaded machine pauses the driver too**: the driver publishes its current every period, so
+the gaps beyond a period in what the test receives between the last command and 0 A are
+scheduling delays (of the driver, DDS or this process); they are added to the bound. A driver
+that trips or ramps late while publishing on time gets no allowance.
+
 **A loaded machine pauses the commanders too.** When this process (or the commander
 process) is not scheduled for a timeout, the watchdog trips *rightly*; the test counts its
 own sending gaps longer than ``timeout - 2 ms`` (``Probe.sender_gaps``) and allows at most
@@ -200,7 +205,12 @@ def _assert_loss_to_zero(probe: Probe, t_last_s: float, held_a: float, slew_a_pe
     assert zeros, f"never reached 0 A after the loss: {after[-5:]}"
     t_zero = zeros[0] - t_last_s
     bound = TIMEOUT_S + _ramp_time_s(held_a, slew_a_per_s) + DT_S
-    assert t_zero <= bound + SCHED_TOLERANCE_S, (t_zero, bound, [
+    # the driver publishes every DT_S: gaps beyond that in what arrived are time the OS did
+    # not run the driver (or this process) on a loaded machine, which stretches the bound in
+    # wall time; a driver that trips late while it publishes on time gets no allowance
+    arrivals = [t_last_s, *(t for t, _ in after if t <= zeros[0])]
+    late_s = sum(max(0.0, b - a - DT_S) for a, b in itertools.pairwise(arrivals))
+    assert t_zero <= bound + SCHED_TOLERANCE_S + late_s, (t_zero, bound, late_s, [
         (round(1e3 * (t - t_last_s), 2), c) for t, c in after if t <= zeros[0]][-60:])
     if check_not_before:
         # the driver received the last command after we sent it: whatever it published
