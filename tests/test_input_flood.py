@@ -5,7 +5,8 @@ Before the fix a 20 kmsg/s flood from another process made the driver drop about
 40 000 commands and the bag lose 17 % of the states, and no diagnostic said so. Here a
 real-time HIL graph runs with the simulated driver as its own process (``time_mode:
 realtime``, the node a user runs beside real hardware) while a stranger (``/flooder``)
-publishes valid 1.7 A commands on the driver's command topic as fast as Python can for 1 s.
+publishes valid 1.7 A commands on the driver's command topic as fast as Python can for 1 s
+(at nice 19: as fast as the CPU the graph leaves allows).
 The driver admits at most ``input_rate_factor x rate_hz`` (2 kHz) on average
 (:class:`mreseat.runtime.input_guard.InputGuard`), drops the rest unparsed and counts them;
 its ``/diagnostics`` turn WARN naming the count and both publishers. The run takes all its
@@ -64,8 +65,12 @@ def test_a_command_flood_is_rate_limited_counted_and_named(tmp_path: Path) -> No
                     "-p", "time_mode:=realtime", "-p", "diagnostics_period_s:=0.25",
                     "-r", f"coil/current_cmd:={CMD}", "-r", f"coil/current:={CUR}",
                     "-r", f"coil/current_limit:={LIM}"], env)
-    # the flood starts about 1.5 s into start-up + run (start-up gate 1 s after matching)
-    flooder = start([sys.executable, "-c", FLOODER, CMD, "1.5", str(FLOOD_S)], env)
+    # the flood starts about 1.5 s into start-up + run (start-up gate 1 s after matching);
+    # the flooder at nice 19 floods with the CPU the graph leaves: with two other busy
+    # processes on the two cores it otherwise starved the driver for 0.5 s and the plant
+    # ended the run on the driver's silence (a correct fault, but not this test's subject)
+    flooder = start(["nice", "-n", "19", sys.executable, "-c", FLOODER, CMD, "1.5",
+                     str(FLOOD_S)], env)
     try:
         result, err = launch("hil.launch.yaml", {
             "driver_command_topic": CMD, "driver_current_topic": CUR,
