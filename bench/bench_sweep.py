@@ -6,8 +6,9 @@ Measured side by side in one run (``python bench/bench_sweep.py [--json] [--only
     runs per second of a study of 10 s runs (Bell-412 + noise, skyhook and stiffness switching,
     24 cases) on the one-case-at-a-time path (``batched=False``, as before the batch path) in
     one process, on the process pool of every core and on a 2-worker Dask ``LocalCluster``
-    (cluster start-up timed apart). Target: each parallel path keeps >= 80 % of the
-    one-process speed per worker.
+    (the forkserver's and the cluster's start-up timed apart: the workers come from
+    :mod:`mreseat_core.worker_processes`' forkserver, started once per sweep). Target: each
+    parallel path keeps >= 80 % of the one-process speed per worker.
 ``batched``
     the vectorised batch path (:mod:`mreseat_study.batched`) on a study it applies to (10 s
     stiffness-switching runs, 4 occupant masses x 32 seeds = 128 cases, in the 2 tasks of 64
@@ -84,11 +85,13 @@ def _time_executor(cases: list[object], executor: str, workers: int, batch: int,
 
 
 def _local_cluster() -> tuple[object, object]:
-    """A 2-worker LocalCluster as ``mreseat sweep --workers 2`` starts it (forked workers)."""
+    """A 2-worker LocalCluster as ``mreseat sweep --workers 2`` starts it (forkserver)."""
     import dask
     from distributed import Client, LocalCluster
 
-    with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
+    from mreseat_core.worker_processes import WORKER_START_METHOD
+
+    with dask.config.set({"distributed.worker.multiprocessing-method": WORKER_START_METHOD}):
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=40)
     return cluster, Client(cluster)
@@ -115,6 +118,21 @@ def _dask_run(cases: list[object], batch: int, *, batched: bool = False,
         cluster.close()  # type: ignore[attr-defined]
 
 
+def _forkserver_start() -> float:
+    """Start the forkserver the local workers come from, as the first pool of a sweep does
+    (a fresh interpreter importing the simulation stack; once per process) [s]."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from mreseat_core.worker_processes import worker_context
+    from mreseat_study.engine import PRELOAD
+
+    start = time.perf_counter()
+    # one trivial task: the server has imported the preload once a worker answers
+    with ProcessPoolExecutor(max_workers=1, mp_context=worker_context(PRELOAD)) as pool:
+        pool.submit(int).result()
+    return time.perf_counter() - start
+
+
 def throughput(table: ResultTable, info: dict[str, float]) -> None:
     cases = generate_cases(_study(12))  # type: ignore[arg-type]
     n = len(cases)
@@ -122,6 +140,7 @@ def throughput(table: ResultTable, info: dict[str, float]) -> None:
     run_batches(make_batches(cases[:2], 1), executor="serial", workers=1, version="w",
                 study_sha256="", on_rows=lambda rows: None)  # warm the plant cache
     t_serial = _time_executor(cases, "serial", 1, 4)
+    t_server = _forkserver_start()
     t_pool = _time_executor(cases, "pool", cores, 3)
     t_start, t_dask = _dask_run(cases, 3)
     rate_serial = n / t_serial
@@ -129,10 +148,13 @@ def throughput(table: ResultTable, info: dict[str, float]) -> None:
     rate_dask = n / t_dask
     info["per_run_s"] = t_serial / n
     table.row("10 s runs/s, one process", rate_serial, "runs/s", "-", None)
-    table.row(f"10 s runs/s, process pool ({cores} workers)", rate_pool, "runs/s", "-", None)
+    table.row("local workers' forkserver start-up (once per sweep)", t_server, "s", "-", None)
+    table.row(f"10 s runs/s, process pool ({cores} workers, forkserver start-up excluded)",
+              rate_pool, "runs/s", "-", None)
     table.row("10 s runs/s, Dask LocalCluster 2 workers (start-up excluded)", rate_dask,
               "runs/s", "-", None)
-    table.row("Dask LocalCluster start-up (2 forked workers)", t_start, "s", "-", None)
+    table.row("Dask LocalCluster start-up (2 workers from the forkserver)", t_start, "s", "-",
+              None)
     eff_pool = rate_pool / (cores * rate_serial)
     eff_dask = rate_dask / (2 * rate_serial)
     table.row("pool speed per worker / one process", eff_pool, "-", ">= 0.8",
@@ -165,6 +187,7 @@ def batched(table: ResultTable, info: dict[str, float]) -> None:
         for batch in make_batches(cases, size):  # type: ignore[arg-type]
             run_batch(batch.cases, "bench", "", batched=True, min_group=2)
         small[size] = time.perf_counter() - start
+    _forkserver_start()  # running already when throughput ran first: then at once
     t_pool = _time_executor(cases, "pool", cores, 16, batched=True, split=split)
     _, t_dask = _dask_run(cases, 16, batched=True, split=split)
     rate_one, rate_batch = n / t_one, n / t_batch

@@ -12,13 +12,17 @@ run together on the vectorised batch engine are put in the same tasks
     core), the embedded default;
 ``dask``
     ``dask.distributed``: a ``LocalCluster`` of ``workers`` single-threaded worker processes
-    forked from this one (``mreseat sweep --workers N``), or an existing cluster's scheduler
+    (``mreseat sweep --workers N``), or an existing cluster's scheduler
     (``--scheduler tcp://HOST:8786``); the workers need this package installed and the
     study's input files at the same paths.
 
 A task whose worker dies is retried once (Dask: ``retries=1``; the pool: alone in a new pool),
 then its cases become failed rows. Every row depends only on its case, so the table
 is the same, bit for bit outside :data:`~mreseat_study.table.TIMING_COLUMNS`, whatever ran it.
+
+Local workers (the pool's and the ``LocalCluster``'s) start from multiprocessing's forkserver
+(:mod:`mreseat_core.worker_processes`), never forked from this process: forked from a
+process with threads, a Dask worker hung on a lock that another thread held at the fork.
 """
 
 from __future__ import annotations
@@ -33,11 +37,15 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 from mreseat_core.errors import ConfigError, ParameterError
+from mreseat_core.worker_processes import WORKER_START_METHOD, worker_context
 from mreseat_study.batched import MIN_GROUP_CASES, group_cap, group_hint
 from mreseat_study.cases import Case
 from mreseat_study.run_case import failed_rows, run_batch
 
 __all__ = ["EXECUTORS", "Batch", "default_batch_size", "make_batches", "run_batches"]
+
+PRELOAD = ("mreseat_study.run_case",)
+"""Imported by the forkserver once, so every pool worker starts with the simulation stack."""
 
 EXECUTORS = ("serial", "pool", "dask")
 
@@ -109,7 +117,7 @@ def _pool(batches: Sequence[Batch], version: str, study: str, workers: int,
     the ones that were only in its way.
     """
     broken: list[Batch] = []
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=worker_context(PRELOAD)) as pool:
         futures: dict[Future[Rows], Batch] = {
             pool.submit(run_batch, b.cases, version, study, batched=batched): b
             for b in batches}
@@ -120,7 +128,7 @@ def _pool(batches: Sequence[Batch], version: str, study: str, workers: int,
                 broken.append(futures[future])
     for batch in sorted(broken, key=lambda b: b.cases[0].index):
         try:
-            with ProcessPoolExecutor(max_workers=1) as alone:
+            with ProcessPoolExecutor(max_workers=1, mp_context=worker_context(PRELOAD)) as alone:
                 yield alone.submit(run_batch, batch.cases, version, study,
                                    batched=batched).result()
         except (BrokenProcessPool, OSError, RuntimeError) as err:
@@ -137,10 +145,9 @@ def _dask(batches: Sequence[Batch], version: str, study: str, workers: int,
     if scheduler is None:
         import dask
 
-        # Local workers are forked from this process: they start with mreseat imported and
-        # its plant cache warm (spawned workers spend seconds importing scipy & co before
-        # their first task). distributed ships no type hints for these (untyped calls).
-        with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
+        # Local workers come from the forkserver (module docstring); distributed ships no
+        # type hints for these (untyped calls).
+        with dask.config.set({"distributed.worker.multiprocessing-method": WORKER_START_METHOD}):
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1,  # type: ignore[no-untyped-call]
                                    processes=True, dashboard_address=None, silence_logs=40)
         client = Client(cluster)  # type: ignore[no-untyped-call]

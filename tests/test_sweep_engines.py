@@ -140,33 +140,65 @@ def test_the_worst_cases_command_reproduces_its_row(reference: Path,
         assert doc["metrics"][name] == pytest.approx(worst[name], rel=1e-12, abs=0.0), name
 
 
+DYING_WORKER = """
+import os
+from pathlib import Path
+
+import mreseat_study.run_case as run_case
+
+real = run_case._attempt
+marker = Path({marker!r})
+
+
+def dying(case):
+    if case.index == 1 and not marker.exists():
+        marker.write_text("x")
+        os._exit(3)
+    if case.index == 2:
+        os._exit(3)
+    return real(case)
+
+
+run_case._attempt = dying
+"""
+
+SWEEP_WITH_DYING_WORKERS = """
+import sys
+from pathlib import Path
+
+import mreseat_study.engine as engine
+from mreseat_study.schema import load_study
+from mreseat_study.sweep import run_study
+
+engine.PRELOAD = (*engine.PRELOAD, "dying_worker")  # imported by the forkserver only
+study, out = sys.argv[1:3]
+run_study(load_study(Path(study)), Path(out), executor="pool", workers=2, batch_size=1)
+"""
+
+
 def test_a_dying_pool_worker_is_retried_once_then_its_cases_are_failed_rows(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """A worker process that dies (os._exit) breaks the pool: its batch runs on a new pool."""
-    import mreseat_study.run_case as run_case
+        tmp_path: Path) -> None:
+    """A worker process that dies (os._exit) breaks the pool: its batch runs on a new pool.
 
-    real = run_case._attempt
+    The fault is in the workers only: the forkserver they come from preloads a module that
+    makes case 1 kill its first worker and case 2 every worker, in a sweep run by a process
+    of its own (a fresh forkserver with that preload)."""
     marker = tmp_path / "died-once"
-
-    def dying(case: object) -> dict[str, object]:  # inherited by the forked pool workers
-        index = case.index  # type: ignore[attr-defined]
-        if index == 1 and not marker.exists():
-            marker.write_text("x")
-            os._exit(3)
-        if index == 2:
-            os._exit(3)
-        return real(case)  # type: ignore[arg-type]
-
-    monkeypatch.setattr(run_case, "_attempt", dying)
+    (tmp_path / "dying_worker.py").write_text(DYING_WORKER.format(marker=str(marker)))
     study = tmp_path / "three.yaml"
     study.write_text(yaml.safe_dump({
         "schema": "mreseat-study", "schema_version": 1, "sampling": "list",
         "fixed": {"duration_s": 1.5, "excitation": "bump"},
         "cases": [{"amplitude_scale": 1.0}, {"amplitude_scale": 0.5},
                   {"amplitude_scale": 0.25}]}))
-    outcome = run_study(load_study(study), tmp_path / "out", executor="pool", workers=2,
-                        batch_size=1)
-    rows = {r["case_index"]: r for r in pq.read_table(outcome.results_path).to_pylist()}
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(tmp_path), str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run([sys.executable, "-c", SWEEP_WITH_DYING_WORKERS, str(study),
+                           str(tmp_path / "out")], env=env, cwd=tmp_path, capture_output=True,
+                          text=True, timeout=300, check=False)
+    assert done.returncode == 0, done.stderr[-3000:]
+    rows = {r["case_index"]: r for r in pq.read_table(
+        tmp_path / "out" / "results.parquet").to_pylist()}
     assert marker.exists()
     assert rows[0]["status"] == rows[1]["status"] == "ok"
     assert rows[2]["status"] == "failed"

@@ -130,7 +130,11 @@ def run_evaluation(cases: Sequence[EvaluationCase], *, limit_seeds: int = 3, job
         return runs
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(max_workers=int(jobs)) as pool:
+    from mreseat_core.worker_processes import worker_context
+
+    # workers from the forkserver, never forked from this process (its threads' locks)
+    with ProcessPoolExecutor(max_workers=int(jobs), mp_context=worker_context(
+            ("mreseat_control.evaluation.run", "mreseat_plant.simulation.run"))) as pool:
         futures = {pool.submit(run_task, task): task for task in tasks}
         for future in as_completed(futures):
             runs += future.result()

@@ -134,7 +134,11 @@ def _relabel(records: Sequence[tuple[str, int]], policy: ImitationPolicy, jobs: 
         return [_relabel_one(name, seed, policy) for name, seed in records]
     from concurrent.futures import ProcessPoolExecutor
 
-    with ProcessPoolExecutor(max_workers=int(jobs)) as pool:
+    from mreseat_core.worker_processes import worker_context
+
+    # workers from the forkserver, never forked from this process (its threads' locks)
+    with ProcessPoolExecutor(max_workers=int(jobs), mp_context=worker_context(
+            ("mreseat_control.imitation.training",))) as pool:
         futures = [pool.submit(_relabel_one, name, seed, policy) for name, seed in records]
         return [f.result() for f in futures]
 
