@@ -23,6 +23,12 @@ paths, so a SIGKILLed recorder leaves a bag whose complete chunks (schemas and c
 included: they travel in the first chunk) ``mreseat bag recover`` salvages; what is lost is
 the open chunk, at most ``chunk_period_s`` plus the deferral of a busy loop (<= 0.05 s).
 
+The run's first commands are in the bag: the recorder subscribes to ``suspension/state``
+only once the writers of ``coil/current_cmd`` and ``coil/current`` (as remapped) have matched
+its readers (``states_after_writers``), and the plant starts a run only when the recorder reads
+its states. DDS matches each pair of participants on its own, so a recorder that had matched
+the plant but not yet the controller missed the first commands of a CI run.
+
 Bad input is never fatal: a message whose stamp cannot be a log time (negative, nanosec
 >= 1e9, more than a day ahead of the wall clock) or whose bytes are too short to hold one is
 recorded as received with the latest usable stamp as its log time
