@@ -468,7 +468,13 @@ def test_standin_amplifier_has_the_same_watchdog_and_logs_its_zero(
     assert rows[-1][1] == 0.0
     stop_t = next(t for t, _, e in rows if e == "stop")
     zero_t = next(t for t, _, e in rows if e == "zero" and t >= stop_t)
-    assert zero_t - stop_t <= _ramp_time_s(1.0, SLEW_A_PER_S) + DT_S + SCHED_TOLERANCE_S
+    # as for the trip: the stand-in's own late ticks (its log) stretch the ramp in wall time
+    stop_ticks = [t for t, _, _ in rows if stop_t <= t <= zero_t]
+    stop_late_s = sum(max(0.0, b - a - DT_S) for a, b in itertools.pairwise(stop_ticks))
+    print(f"standin: 0 A {1e3 * (zero_t - stop_t):.1f} ms after its stop, its ticks "
+          f"{1e3 * stop_late_s:.1f} ms late")
+    assert zero_t - stop_t <= (_ramp_time_s(1.0, SLEW_A_PER_S) + DT_S + SCHED_TOLERANCE_S
+                               + stop_late_s)
     assert "standin: watchdog trip 1" in out
 
 
