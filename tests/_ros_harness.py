@@ -98,6 +98,15 @@ def launch(launch_file: str, args: dict[str, Any], env: dict[str, str], *,
     return json.loads(lines[-1]), err
 
 
+def late_beyond_period_s(times_s: Any, period_s: float) -> float:
+    """The sum of the gaps between successive ``times_s`` beyond ``period_s`` [s]: how much
+    later a process that acts every period acted than it would have on time (the scheduling
+    of a loaded machine), the allowance a wall-clock bound counted in periods needs."""
+    import itertools
+
+    return sum(max(0.0, b - a - period_s) for a, b in itertools.pairwise(times_s))
+
+
 def wait_for(predicate: Any, timeout_s: float) -> bool:
     """Poll ``predicate`` every 50 ms for up to ``timeout_s``."""
     deadline = time.monotonic() + timeout_s

@@ -50,7 +50,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import pytest
-from _ros_harness import ROOT, ros_env, start, stop
+from _ros_harness import ROOT, late_beyond_period_s, ros_env, start, stop
 
 rclpy = pytest.importorskip("rclpy")
 
@@ -209,7 +209,7 @@ def _assert_loss_to_zero(probe: Probe, t_last_s: float, held_a: float, slew_a_pe
     # not run the driver (or this process) on a loaded machine, which stretches the bound in
     # wall time; a driver that trips late while it publishes on time gets no allowance
     arrivals = [t_last_s, *(t for t, _ in after if t <= zeros[0])]
-    late_s = sum(max(0.0, b - a - DT_S) for a, b in itertools.pairwise(arrivals))
+    late_s = late_beyond_period_s(arrivals, DT_S)
     assert t_zero <= bound + SCHED_TOLERANCE_S + late_s, (t_zero, bound, late_s, [
         (round(1e3 * (t - t_last_s), 2), c) for t, c in after if t <= zeros[0]][-60:])
     if check_not_before:
@@ -444,7 +444,7 @@ def test_standin_amplifier_has_the_same_watchdog_and_logs_its_zero(
         # the ramp is counted in the stand-in's ticks: on a loaded machine a tick the OS ran
         # late stretches it in wall time by that lateness, which its own log shows
         ticks = [t for t, _, e in rows if trip[0] <= t <= zero[0]]
-        late_s = sum(max(0.0, b - a - DT_S) for a, b in itertools.pairwise(ticks))
+        late_s = late_beyond_period_s(ticks, DT_S)
         print(f"standin: 0 A {1e3 * (zero[0] - t_last):.1f} ms after the last command, its "
               f"ticks {1e3 * late_s:.1f} ms late in the ramp")
         assert zero[0] - t_last <= (TIMEOUT_S + _ramp_time_s(1.5, SLEW_A_PER_S) + DT_S
@@ -470,7 +470,7 @@ def test_standin_amplifier_has_the_same_watchdog_and_logs_its_zero(
     zero_t = next(t for t, _, e in rows if e == "zero" and t >= stop_t)
     # as for the trip: the stand-in's own late ticks (its log) stretch the ramp in wall time
     stop_ticks = [t for t, _, _ in rows if stop_t <= t <= zero_t]
-    stop_late_s = sum(max(0.0, b - a - DT_S) for a, b in itertools.pairwise(stop_ticks))
+    stop_late_s = late_beyond_period_s(stop_ticks, DT_S)
     print(f"standin: 0 A {1e3 * (zero_t - stop_t):.1f} ms after its stop, its ticks "
           f"{1e3 * stop_late_s:.1f} ms late")
     assert zero_t - stop_t <= (_ramp_time_s(1.0, SLEW_A_PER_S) + DT_S + SCHED_TOLERANCE_S
