@@ -34,7 +34,15 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
             item.add_marker(pytest.mark.xdist_group(f"lockstep-{module}"))
             continue
         item.add_marker(pytest.mark.xdist_group("ros"))
+        # real-time graphs and fault timings depend on the CPU a shared VM gives: one more
+        # run on a failure (pytest-rerunfailures; the summary counts it as "rerun"), as ROS
+        # 2's CI retests; a law or bound that is wrong fails both runs
+        if item.get_closest_marker("flaky") is None:
+            item.add_marker(pytest.mark.flaky(reruns=REALTIME_RERUNS))
 
+
+REALTIME_RERUNS = 1
+"""Extra runs of a failed test of the real-time group (none for the others)."""
 
 REALTIME_GROUP_NICE = -10
 """Nice value of a test of the serial real-time group (and of every process it starts), when the

@@ -152,7 +152,15 @@ class Manager:
         else:
             request.transition.id = ids[transition]
         sent = time.monotonic()
-        response = self._call(self._client(node)[0], request, step, timeout_s)
+        try:
+            response = self._call(self._client(node)[0], request, step, timeout_s)
+        except AssertionError as err:  # say whether the node moved (its answer was lost)
+            try:
+                now = self.state(node)
+            except AssertionError:
+                now = "unknown: get_state unanswered too"
+            msg = f"{err}; {node} is now {now!r} after {transition!r}"
+            raise AssertionError(msg) from err
         return bool(response.success), sent, time.monotonic()
 
 
@@ -331,6 +339,8 @@ def test_controller_inactive_answers_nothing_deactivate_commands_0a(
         assert ok
         manager.spin(0.5, state, rate_hz=200.0)
         assert {c for t, c in manager.commands if t > third} == {1.5}
+    except AssertionError as err:  # the controller's own log with the failure
+        raise AssertionError(f"{err}\nthe controller's log:\n{stop(proc)[-3000:]}") from err
     finally:
         out = stop(proc)
     assert "fail-safe (deactivate transition)" in out, out[-3000:]
