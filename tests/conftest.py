@@ -35,7 +35,7 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
             continue
         item.add_marker(pytest.mark.xdist_group("ros"))
         # real-time graphs and fault timings depend on the CPU a shared VM gives: one more
-        # run on a failure (pytest-rerunfailures; the summary counts it as "rerun"), as ROS
+        # run on a failure (pytest-rerunfailures; the summary names it RERUN), as ROS
         # 2's CI retests; a law or bound that is wrong fails both runs
         if item.get_closest_marker("flaky") is None:
             item.add_marker(pytest.mark.flaky(reruns=REALTIME_RERUNS))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from mreseat.runtime.input_guard import InputGuard, input_rate_hz, join_problems
+from mreseat.runtime.input_guard import InputGuard, input_burst, input_rate_hz, join_problems
 from mreseat_core.errors import ParameterError
 
 
@@ -55,3 +55,24 @@ def test_a_second_publisher_is_named() -> None:
 def test_a_bad_rate_is_refused_by_name(rate: float) -> None:
     with pytest.raises(ParameterError, match=r"max_rate_hz=.* for '/x' is out of range"):
         InputGuard("/x", rate)
+
+
+def test_a_stall_backlog_of_a_second_is_admitted_not_a_flood() -> None:
+    """The nodes' burst is one second of the loop (at least 100): a node stalled for 0.5 s at
+    1 kHz receives its 500 queued messages at once and drops none; a flood beyond the mean
+    rate is still limited after that second's worth."""
+    assert input_burst(1000.0) == 1000
+    assert input_burst(50.0) == 100
+    guard = InputGuard("/coil/current_cmd", input_rate_hz(2.0, 1000.0, True),
+                       burst=input_burst(1000.0))
+    t = 0.0
+    for _ in range(2000):  # healthy, 1 kHz
+        assert guard.admit(t)
+        t += 1e-3
+    t += 0.5  # the node's own stall: 500 messages queued, delivered back to back
+    assert all(guard.admit(t) for _ in range(500))
+    assert guard.rate_limited == 0
+    # then 5000 more at once, a flood: the bucket's 500 left pass, the rest is counted
+    admitted = sum(guard.admit(t) for _ in range(5000))
+    assert admitted == 500
+    assert guard.rate_limited == 4500

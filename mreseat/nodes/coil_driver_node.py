@@ -95,7 +95,12 @@ from mreseat.actuation.command_watchdog import (
     CommandWatchdog,
 )
 from mreseat.actuation.zero_ramp import ZeroRamp
-from mreseat.runtime.input_guard import INPUT_RATE_FACTOR, input_rate_hz, join_problems
+from mreseat.runtime.input_guard import (
+    INPUT_RATE_FACTOR,
+    input_burst,
+    input_rate_hz,
+    join_problems,
+)
 from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
@@ -249,12 +254,10 @@ class CoilDriverNode(ManagedGraphNode):
         )
         self.command_topic = self._sub.topic_name
         """The resolved (remapped) command topic, the name the watchdog reports."""
-        # the burst is a second of the loop: the backlog after the driver's own stall (a
-        # loaded machine) is admitted, not reported as a flood
         self._command_guard = self.guard_input(
             self.command_topic, input_rate_hz(self.params.input_rate_factor,
                                               self.params.rate_hz, self._realtime),
-            burst=max(100, round(self.params.rate_hz)))
+            burst=input_burst(self.params.rate_hz))
         self.record_path("wire", WIRE_PATH, WIRE_FALLBACK_REASON)
         self._tick_timer = None
         self._deadline_timer = None

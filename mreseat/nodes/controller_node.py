@@ -84,7 +84,12 @@ from std_msgs.msg import Float64
 from trajectory_msgs.msg import JointTrajectory
 
 from mreseat.actuation.stale_input import StaleInput, check_period_s
-from mreseat.runtime.input_guard import INPUT_RATE_FACTOR, input_rate_hz, join_problems
+from mreseat.runtime.input_guard import (
+    INPUT_RATE_FACTOR,
+    input_burst,
+    input_rate_hz,
+    join_problems,
+)
 from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters, param
 from mreseat.runtime.spin import run_node
@@ -258,12 +263,11 @@ class ControllerNode(ManagedGraphNode):
             JointTrajectory, SUSPENSION_STATE.name, self._on_state,
             qos_profile(SUSPENSION_STATE), raw=True,  # parsed by mreseat_msgs_py.wire
         )
-        # the burst is a second of the loop, as the plant's and the driver's guards
         self._state_guard = self.guard_input(
             self._state_sub.topic_name,
             input_rate_hz(self.params.input_rate_factor, self._rate_hz,
                           self.params.time_mode == "realtime"),
-            burst=max(100, round(self._rate_hz)))
+            burst=input_burst(self._rate_hz))
         self._limit_sub = self.create_subscription(
             Float64, COIL_CURRENT_LIMIT.name, self._on_limit, qos_profile(COIL_CURRENT_LIMIT))
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)

@@ -85,7 +85,7 @@ from mreseat.nodes.plant_parameters import PlantNodeParameters, build_stepper
 from mreseat.plant_loop.current_limit import DeclaredLimit, merge_status
 from mreseat.plant_loop.loop import PlantLoop
 from mreseat.plant_loop.progress import PROGRESS_PERIOD_S, ProgressWriter
-from mreseat.runtime.input_guard import InputGuard, input_rate_hz
+from mreseat.runtime.input_guard import InputGuard, input_burst, input_rate_hz
 from mreseat.runtime.managed_node import ManagedGraphNode
 from mreseat.runtime.parameters import declare_parameters
 from mreseat.runtime.spin import run_node
@@ -234,7 +234,7 @@ class PlantNode(ManagedGraphNode):
             self._command_guard = self.guard_input(
                 command_sub.topic_name,
                 input_rate_hz(p.input_rate_factor, p.rate_hz, p.time_mode == "realtime"),
-                burst=max(100, round(p.rate_hz)))
+                burst=input_burst(p.rate_hz))
         self.loop = PlantLoop(self.stepper, p, publish=self._publish_step,
                               on_finish=self._on_finish, report=self._report, topics=topics)
         # the driver's declared current limit (latched); measured currents are held to it

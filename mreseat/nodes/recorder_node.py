@@ -193,9 +193,9 @@ class RecorderNode(GraphNode):
         self._deferred: dict[str, Any] = {}
         names = self.params.topics or tuple(s.name for s in TOPICS.values() if s.recorded)
         resolved_names = {self.resolve_topic_name(name) for name in names}
+        writers = [self.resolve_topic_name(spec.name) for spec in (COIL_CURRENT_CMD, COIL_CURRENT)]
         self._writers_first = (
-            [self.resolve_topic_name(spec.name) for spec in (COIL_CURRENT_CMD, COIL_CURRENT)
-             if self.resolve_topic_name(spec.name) in resolved_names]
+            [topic for topic in writers if topic in resolved_names]
             if self.params.states_after_writers and self._state_topic in resolved_names
             else [])
         for topic_name in names:
@@ -379,8 +379,9 @@ class RecorderNode(GraphNode):
         values["state_gaps"] = self._state_gaps.gaps
         values["missing_commands"] = self._commands.missing
         values["drain_cut"] = "yes" if self.drain_problem else "no"
-        values["states_read"] = "no: waiting for writers of " + " and ".join(
-            self._writers_first) if self._deferred else "yes"
+        values["states_read"] = (
+            "no: waiting for writers of " + " and ".join(self._writers_first)
+            if self._deferred else "yes")
         values["bag_path"] = str(self.bag_path)
         return values
 

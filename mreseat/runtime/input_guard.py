@@ -18,7 +18,7 @@ import math
 
 from mreseat_core.errors import ParameterError
 
-__all__ = ["INPUT_RATE_FACTOR", "InputGuard", "input_rate_hz", "join_problems"]
+__all__ = ["INPUT_RATE_FACTOR", "InputGuard", "input_burst", "input_rate_hz", "join_problems"]
 
 INPUT_RATE_FACTOR = 2.0
 """Default admitted mean rate of a loop input, in multiples of the loop's rate: a healthy
@@ -29,6 +29,13 @@ def input_rate_hz(factor: float, rate_hz: float, realtime: bool) -> float | None
     """The rate limit of a loop input: ``factor x rate_hz`` in real time; ``None`` (no
     limit) in lock-step, where the plant paces the loop at any speed, and for ``factor`` 0."""
     return factor * rate_hz if realtime and factor > 0.0 else None
+
+
+def input_burst(rate_hz: float) -> int:
+    """The burst a loop input admits at once: one second of the loop (at least 100), so the
+    backlog after a stall of the link or of the node itself (a loaded machine) passes, and
+    is not reported as a flood (a starved driver once dropped 119 valid commands with 100)."""
+    return max(100, round(rate_hz))
 
 
 def join_problems(message: str, problems: str) -> str:
