@@ -333,8 +333,10 @@ def test_controller_inactive_answers_nothing_deactivate_commands_0a(
         assert manager.node.count_publishers(CMD_TOPIC) == 0
         assert pub.get_subscription_count() == 0
         assert [c for t, c in manager.commands if t > cleaned] == []
-        # configured again from scratch (read-only parameters: the same values)
-        assert manager.change("/controller", "configure")[0]
+        # configured again from scratch (read-only parameters: the same values); passive
+        # configures in well under a second: 20 s, not 60, before the unanswered call is
+        # reported (it went unanswered in some suite runs: docs/node_graph.md, "Known")
+        assert manager.change("/controller", "configure", timeout_s=20.0)[0]
         ok, _, third = manager.change("/controller", "activate")
         assert ok
         manager.spin(0.5, state, rate_hz=200.0)
