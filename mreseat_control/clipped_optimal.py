@@ -49,6 +49,7 @@ from mreseat_control.causal_model import (
     weighting_state_space,
 )
 from mreseat_control.harmonic_predictor import HarmonicPredictor
+from mreseat_control.rotor_comb import RotorCombTracker
 from mreseat_control.rotor_speed import RotorSpeedTracker
 from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_core.interfaces import Measurement
@@ -57,8 +58,22 @@ from mreseat_plant.excitation.profiles import BELL412_FREQS_HZ
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.plant import DiscretePlant
 
-__all__ = ["AugmentedSeat", "ClippedOptimalController", "augmented_seat", "current_for_force",
-           "floor_model", "iterate_riccati", "lq_gain"]
+__all__ = [
+    "ROTOR_ESTIMATORS",
+    "AugmentedSeat",
+    "ClippedOptimalController",
+    "augmented_seat",
+    "current_for_force",
+    "floor_model",
+    "iterate_riccati",
+    "lq_gain",
+]
+
+ROTOR_ESTIMATORS = ("comb", "drift")
+"""How ``track_rotor_speed`` estimates the speed: ``comb``, harmonic summation on the floor
+acceleration (:class:`~mreseat_control.rotor_comb.RotorCombTracker`, the default), or
+``drift``, from the turning of the predictor's fitted phasors
+(:class:`~mreseat_control.rotor_speed.RotorSpeedTracker`, the law before)."""
 
 
 class AugmentedSeat:
@@ -213,11 +228,13 @@ class ClippedOptimalController:
         ``()`` for none. The defaults are the best of the variants measured on the tuning
         seeds (docs/controllers.md, "Causal controllers near the limit").
     track_rotor_speed
-        Follow the rotor speed (:class:`~mreseat_control.rotor_speed.RotorSpeedTracker`):
-        the harmonics' frequencies and the LQ gain's feedforward move with the estimated
-        speed scale (on a 0.5 % grid, 0.94..1.06). The seat-state part of the gain does not
-        depend on the floor model (the harmonics are not controllable), so only the
-        feedforward changes.
+        Follow the rotor speed: the harmonics' frequencies and the LQ gain's feedforward
+        move with the estimated speed scale (on a 0.5 % grid, 0.94..1.06). The seat-state
+        part of the gain does not depend on the floor model (the harmonics are not
+        controllable), so only the feedforward changes.
+    rotor_estimator
+        How the speed is estimated (:data:`ROTOR_ESTIMATORS`): ``comb`` (default) or
+        ``drift``.
     config
         The simulation's config (its MRE frequency is the model's); default the default.
     plant
@@ -230,7 +247,7 @@ class ClippedOptimalController:
 
     def __init__(self, force_weight: float = 0.01, *, floor_corner_hz: float | None = 10.0,
                  harmonics_hz: tuple[float, ...] = BELL412_FREQS_HZ, memory_s: float = 1.0,
-                 track_rotor_speed: bool = True,
+                 track_rotor_speed: bool = True, rotor_estimator: str = "comb",
                  config: SimulationConfig | None = None,
                  plant: DiscretePlant | None = None, dt_s: float = 1e-3) -> None:
         self.force_weight = require_positive("force_weight", force_weight, "m/s^2 per N")
@@ -242,6 +259,11 @@ class ClippedOptimalController:
             msg = f"track_rotor_speed={track_rotor_speed!r} is not a bool; expected true/false"
             raise ParameterError(msg)
         self.track_rotor_speed = track_rotor_speed
+        if rotor_estimator not in ROTOR_ESTIMATORS:
+            msg = (f"rotor_estimator={rotor_estimator!r} is invalid; expected one of "
+                   f"{ROTOR_ESTIMATORS}")
+            raise ParameterError(msg)
+        self.rotor_estimator = rotor_estimator
         self._config = config or SimulationConfig()
         self._plant = plant
         self.floor_learning = True
@@ -268,8 +290,12 @@ class ClippedOptimalController:
                           if self.harmonics_hz else None)
         q = np.outer(c, c)
         self.gain, self.riccati = lq_gain(a, b, q, self.force_weight**2)
-        self.tracker = (RotorSpeedTracker(self.harmonics_hz, dt_s, memory_s=self.memory_s)
-                        if self.track_rotor_speed and self.harmonics_hz else None)
+        self.tracker: RotorCombTracker | RotorSpeedTracker | None = None
+        if self.track_rotor_speed and self.harmonics_hz:
+            self.tracker = (RotorCombTracker(self.harmonics_hz, dt_s)
+                            if self.rotor_estimator == "comb"
+                            else RotorSpeedTracker(self.harmonics_hz, dt_s,
+                                                   memory_s=self.memory_s))
         self._gains: dict[int, NDArray[np.float64]] = (
             {} if self.tracker is None else {self.tracker.nominal_index: self.gain})
         closed = a - np.outer(b, self.gain)
@@ -325,16 +351,20 @@ class ClippedOptimalController:
         self.last_desired_force_n = 0.0
         """The LQ force ``-K X`` [N] of the last step."""
 
-    def _track_rotor(self, time_s: float) -> None:
+    def _track_rotor(self, time_s: float, floor_accel_m_s2: float) -> None:
         tracker, predictor = self.tracker, self.predictor
         assert tracker is not None
         assert predictor is not None
-        if not tracker.step():
+        if isinstance(tracker, RotorCombTracker):
+            index = tracker.update(floor_accel_m_s2, learn=self.floor_learning)
+        elif not self.floor_learning or not tracker.step():
             return
-        index = tracker.check(predictor.complex_amplitudes())
+        else:
+            index = tracker.check(predictor.complex_amplitudes())
         if index is not None:
             predictor.retune(tuple(f * tracker.scale for f in self.harmonics_hz), time_s)
-            tracker.rebase(predictor.complex_amplitudes())
+            if isinstance(tracker, RotorSpeedTracker):
+                tracker.rebase(predictor.complex_amplitudes())
             self.gain = self._gain_at(index)
 
     def step(self, measurement: Measurement, dt_s: float) -> float:
@@ -355,8 +385,8 @@ class ClippedOptimalController:
             na = self._n_aug
             if self.predictor is not None:
                 self.predictor.update(measurement.time_s, floor, self.floor_learning)
-                if self.tracker is not None and self.floor_learning:
-                    self._track_rotor(measurement.time_s)
+                if self.tracker is not None:
+                    self._track_rotor(measurement.time_s, floor)
                 harmonic = self.predictor.harmonic_phasors()
                 x[na + 1::2] = harmonic.real
                 x[na + 2::2] = harmonic.imag
