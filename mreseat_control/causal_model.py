@@ -270,6 +270,13 @@ class SeatObserver:
         self.state = np.zeros(self.model.n_state)
         self._started = False
 
+    def take_over(self, other: SeatObserver) -> None:
+        """Continue from ``other``'s estimate (the same state, of a model of another
+        occupant): its state and its last floor sample."""
+        self.state = other.state.copy()
+        self._w[:] = other._w
+        self._started = other._started
+
     def update(self, level: int, floor_accel_m_s2: float, deflection_m: float,
                relative_velocity_m_s: float, head_accel_m_s2: float,
                seat_accel_m_s2: float) -> NDArray[np.float64]:

@@ -38,6 +38,8 @@ References
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
 import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
@@ -49,13 +51,14 @@ from mreseat_control.causal_model import (
     weighting_state_space,
 )
 from mreseat_control.harmonic_predictor import HarmonicPredictor
+from mreseat_control.occupant_estimate import OccupantEstimator
 from mreseat_control.rotor_comb import RotorCombTracker
 from mreseat_control.rotor_speed import RotorSpeedTracker
 from mreseat_core.errors import ParameterError, SimulationError
 from mreseat_core.interfaces import Measurement
 from mreseat_core.validation import require_positive
 from mreseat_plant.excitation.profiles import BELL412_FREQS_HZ
-from mreseat_plant.simulation.config import SimulationConfig
+from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
 from mreseat_plant.simulation.plant import DiscretePlant
 
 __all__ = [
@@ -208,6 +211,19 @@ def current_for_force(desired_n: float, deflection_m: float, deflection_rate_m_s
     return best_current
 
 
+@dataclass(frozen=True, slots=True)
+class _LawModel:
+    """What the law holds for one occupant: the seat model, its observer, the LQ problem."""
+
+    model: RelativeSeatModel
+    observer: SeatObserver
+    seat: AugmentedSeat
+    floor_a: NDArray[np.float64]
+    gains: dict[int, NDArray[np.float64]]
+    """LQ gains by the rotor tracker's grid index (filled as needed)."""
+    riccati: NDArray[np.float64]
+
+
 class ClippedOptimalController:
     """Clipped-optimal (LQ force, nearest reachable MRE force) control (module docstring).
 
@@ -235,8 +251,14 @@ class ClippedOptimalController:
     rotor_estimator
         How the speed is estimated (:data:`ROTOR_ESTIMATORS`): ``comb`` (default) or
         ``drift``.
+    estimate_occupant
+        Follow the seated occupant (:class:`~mreseat_control.occupant_estimate.OccupantEstimator`,
+        a grid of Table 2.1 scalings of the config's occupant): the law's model, observer and
+        gains move to the candidate whose body explains the head acceleration from the seat
+        acceleration. Off with a ``plant`` of the user's own.
     config
-        The simulation's config (its MRE frequency is the model's); default the default.
+        The simulation's config (its MRE frequency and occupant are the model's); default
+        the default.
     plant
         The model's plant (default: the thesis seat at ``dt_s``).
     dt_s
@@ -248,6 +270,7 @@ class ClippedOptimalController:
     def __init__(self, force_weight: float = 0.01, *, floor_corner_hz: float | None = 10.0,
                  harmonics_hz: tuple[float, ...] = BELL412_FREQS_HZ, memory_s: float = 1.0,
                  track_rotor_speed: bool = True, rotor_estimator: str = "comb",
+                 estimate_occupant: bool = True,
                  config: SimulationConfig | None = None,
                  plant: DiscretePlant | None = None, dt_s: float = 1e-3) -> None:
         self.force_weight = require_positive("force_weight", force_weight, "m/s^2 per N")
@@ -264,6 +287,10 @@ class ClippedOptimalController:
                    f"{ROTOR_ESTIMATORS}")
             raise ParameterError(msg)
         self.rotor_estimator = rotor_estimator
+        if not isinstance(estimate_occupant, bool):
+            msg = f"estimate_occupant={estimate_occupant!r} is not a bool; expected true/false"
+            raise ParameterError(msg)
+        self.estimate_occupant = estimate_occupant
         self._config = config or SimulationConfig()
         self._plant = plant
         self.floor_learning = True
@@ -278,40 +305,75 @@ class ClippedOptimalController:
         self.prewarm_gains()
 
     def _build(self, dt_s: float) -> None:
-        plant = plant_at_step(self._plant, self._config, dt_s)
         self.dt_s = dt_s
-        self.model = RelativeSeatModel(plant, self._config.mre_freq_hz)
-        self.observer = SeatObserver(self.model)
-        seat = augmented_seat(self.model, 0)
-        self.seat = seat
-        a, b, c = floor_model(seat, self.floor_corner_hz, self.harmonics_hz, dt_s)
-        self._floor_states = a.shape[0] > seat.n_state
         self.predictor = (HarmonicPredictor(self.harmonics_hz, dt_s, 1, memory_s=self.memory_s)
                           if self.harmonics_hz else None)
-        q = np.outer(c, c)
-        self.gain, self.riccati = lq_gain(a, b, q, self.force_weight**2)
         self.tracker: RotorCombTracker | RotorSpeedTracker | None = None
         if self.track_rotor_speed and self.harmonics_hz:
             self.tracker = (RotorCombTracker(self.harmonics_hz, dt_s)
                             if self.rotor_estimator == "comb"
                             else RotorSpeedTracker(self.harmonics_hz, dt_s,
                                                    memory_s=self.memory_s))
-        self._gains: dict[int, NDArray[np.float64]] = (
-            {} if self.tracker is None else {self.tracker.nominal_index: self.gain})
-        closed = a - np.outer(b, self.gain)
+        # a user's own plant: its occupant is not one of Table 2.1's scalings
+        self.occupant_estimator = (
+            OccupantEstimator(dt_s, base=self._config.occupant)
+            if self.estimate_occupant and self._plant is None else None)
+        self._variants: dict[int, _LawModel] = {}
+        nominal = (0 if self.occupant_estimator is None
+                   else self.occupant_estimator.nominal_index)
+        self._use(self._variant(nominal))
+        self._x = np.zeros(self._law.floor_a.shape[0])
+        self.reset()
+
+    def _variant(self, occupant_index: int) -> _LawModel:
+        """The law's model with the estimator's candidate ``occupant_index`` (built once)."""
+        law = self._variants.get(occupant_index)
+        if law is not None:
+            return law
+        estimator = self.occupant_estimator
+        if estimator is None or occupant_index == estimator.nominal_index:
+            plant = plant_at_step(self._plant, self._config, self.dt_s)
+        else:
+            config = replace(self._config, occupant=estimator.occupants[occupant_index])
+            plant = default_plant_for(config, self.dt_s)
+        model = RelativeSeatModel(plant, self._config.mre_freq_hz)
+        seat = augmented_seat(model, 0)
+        a, b, c = floor_model(seat, self.floor_corner_hz, self.harmonics_hz, self.dt_s)
+        gain, riccati = lq_gain(a, b, np.outer(c, c), self.force_weight**2)
+        closed = a - np.outer(b, gain)
         radius = float(np.max(np.abs(np.linalg.eigvals(closed))))
         if radius >= 1.0:
             msg = f"the LQ closed loop is unstable (spectral radius {radius}); expected < 1"
             raise ParameterError(msg)
-        self._wk = seat.weighting
-        m = self.model
+        nominal_rotor = 0 if self.tracker is None else self.tracker.nominal_index
+        law = _LawModel(model=model, observer=SeatObserver(model), seat=seat, floor_a=a,
+                        gains={nominal_rotor: gain}, riccati=riccati)
+        self._variants[occupant_index] = law
+        return law
+
+    def _use(self, law: _LawModel) -> None:
+        self._law = law
+        self.model = law.model
+        self.observer = law.observer
+        self.seat = law.seat
+        self.riccati = law.riccati
+        self._gains = law.gains
+        self._floor_states = law.floor_a.shape[0] > law.seat.n_state
+        self._wk = law.seat.weighting
+        m = law.model
         self._delta_k = m.stiffness_n_per_m - m.stiffness_n_per_m[0]
         self._delta_c = m.damping_n_s_per_m - m.damping_n_s_per_m[0]
         self._rate_index = m.n_dof + m.connector_index
         self._n = m.n_state
-        self._x = np.zeros(a.shape[0])
-        self._n_aug = seat.n_state
-        self.reset()
+        self._n_aug = law.seat.n_state
+        self.gain = self._gain_at(0 if self.tracker is None else self.tracker.index)
+
+    def _switch_occupant(self, index: int) -> None:
+        """The estimator changed the occupant: the law's model follows, its observer starts
+        from the state estimated so far (the same coordinates for every occupant)."""
+        previous = self.observer
+        self._use(self._variant(index))
+        self.observer.take_over(previous)
 
     @property
     def augmented_state(self) -> NDArray[np.float64]:
@@ -331,20 +393,32 @@ class ClippedOptimalController:
         return gain
 
     def prewarm_gains(self) -> None:
-        """Compute the gain of every rotor speed the tracker may choose (6 ms each): a node
-        calls it before its loop, so no control step solves a Riccati equation."""
-        if self.tracker is not None:
-            for index in range(self.tracker.scales.size):
-                self._gain_at(index)
+        """Build the model of every occupant the estimator may choose and the gain of every
+        rotor speed the tracker may choose (6 ms each): a node calls it before its loop, so
+        no control step builds a model or solves a Riccati equation."""
+        present = self._law
+        estimator = self.occupant_estimator
+        for occupant in ([None] if estimator is None else range(len(estimator.occupants))):
+            if occupant is not None:
+                self._use(self._variant(occupant))
+            if self.tracker is not None:
+                for index in range(self.tracker.scales.size):
+                    self._gain_at(index)
+        self._use(present)
 
     def reset(self) -> None:
-        """Forget the observer's and the Wk filter's states (and the rotor speed)."""
-        self.observer.reset()
+        """Forget the observer's and the Wk filter's states (and the rotor speed and the
+        occupant)."""
         if self.tracker is not None:
             if self.tracker.index != self.tracker.nominal_index and self.predictor is not None:
                 self.predictor.retune(self.harmonics_hz, 0.0)
             self.tracker.reset()
-            self.gain = self._gains[self.tracker.nominal_index]
+        if self.occupant_estimator is not None:
+            self.occupant_estimator.reset()
+            self._use(self._variant(self.occupant_estimator.nominal_index))
+        else:
+            self._use(self._law)
+        self.observer.reset()
         if self.predictor is not None:
             self.predictor.reset()
         self._x[:] = 0.0
@@ -371,8 +445,12 @@ class ClippedOptimalController:
         """Estimate the state, compute the LQ force, return the nearest-force current [A]."""
         if abs(dt_s - self.dt_s) > 1e-12:
             self._build(require_positive("dt_s", dt_s, "s"))
-        m = self.model
         head = measurement.head_accel_m_per_s2
+        estimator = self.occupant_estimator
+        if estimator is not None and (
+                index := estimator.update(measurement.seat_accel_m_per_s2, head)) is not None:
+            self._switch_occupant(index)
+        m = self.model
         xi = self.observer.update(m.level_index(measurement.coil_current_a),
                                   measurement.floor_accel_m_per_s2, measurement.mre_deflection_m,
                                   measurement.relative_velocity_m_per_s, head,

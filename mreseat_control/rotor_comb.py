@@ -29,9 +29,12 @@ when, for the whole last ``hold_s``:
 - the comb at ``j*`` explains at least ``explained_min`` (0.5) of the floor's power: the
   Table 5.1 floor with its noise (bell412-noise) has 0.79 of its power in the lines, noise
   alone on average ``n_lines / (2 window_s B)`` = 0.10 per comb (B = 79.5 Hz of noise band;
-  the demodulator's noise bandwidth is ``1 / (2 window_s)``), and the largest of the 25 combs, on the evaluation's noise floor, at most 0.29 in
-  a 10 s record (seeds 0-9 and 100-109, measured): a floor without the lines does not move
-  it;
+  the demodulator's noise bandwidth is ``1 / (2 window_s)``), and the largest of the 25
+  combs, on the evaluation's noise floor, at most 0.29 in a 10 s record (seeds 0-9 and
+  100-109, measured): a floor without the lines does not move it;
+- its explained power is spread over at least ``lines_min`` (2) lines (Kish's effective
+  number ``(sum p_i)^2 / sum p_i^2`` of the lines' powers ``p_i``; Table 5.1's amplitudes give
+  4.9): one tone, a sweep passing an N/rev frequency, is no rotor speed;
 - it explains at least ``advantage_min`` (1.1) times what the present scale does: a scale
   one 0.5 % grid step off loses 12 % of the comb's power on the Table 5.1 lines (the 8/rev
   line's ``dw window_s`` is 0.68 there), so a smaller advantage is within a step,
@@ -70,6 +73,8 @@ class RotorCombTracker:
         Time constant of the demodulators' and the power's exponential window [s].
     explained_min
         Least share of the floor's power the winning comb must explain [-].
+    lines_min
+        Least effective number of lines carrying the winning comb's power [-].
     advantage_min
         Least ratio of the winning comb's explained power to the present scale's [-].
     hold_s
@@ -83,8 +88,8 @@ class RotorCombTracker:
     def __init__(self, freqs_hz: ArrayLike, dt_s: float, *,
                  scale_range: tuple[float, float] = (0.94, 1.06), scale_step: float = 0.005,
                  window_s: float = 0.5, explained_min: float = 0.5,
-                 advantage_min: float = 1.1, hold_s: float = 0.25, settle_s: float = 0.5,
-                 check_s: float = 0.01) -> None:
+                 lines_min: float = 2.0, advantage_min: float = 1.1, hold_s: float = 0.25,
+                 settle_s: float = 0.5, check_s: float = 0.01) -> None:
         freqs = require_finite_array("freqs_hz", freqs_hz)
         if freqs.ndim != 1 or freqs.size == 0 or (freqs <= 0.0).any():
             msg = f"freqs_hz={freqs.tolist()!r} is out of range; expected frequencies > 0 Hz"
@@ -111,6 +116,7 @@ class RotorCombTracker:
         self._omega = 2.0 * math.pi * self.scales[:, None] * freqs[None, :]
         self._turn = np.exp(-1j * self._omega * dt_s)
         self.explained_min = float(explained_min)
+        self.lines_min = require_positive("lines_min", lines_min)
         self.advantage_min = float(advantage_min)
         self._check_steps = max(1, round(require_positive("check_s", check_s, "s") / dt_s))
         self._hold_steps = max(1, round(require_positive("hold_s", hold_s, "s") / dt_s))
@@ -123,6 +129,8 @@ class RotorCombTracker:
         self.index = self.nominal_index
         self.switches = 0
         """Changes of the scale since the reset."""
+        self.lines_effective = 0.0
+        """Effective number of lines of the best comb at the last check [-]."""
         self.explained = 0.0
         """Share of the floor's power the best comb explained at the last check [-]."""
         self.best_index = self.nominal_index
@@ -139,10 +147,15 @@ class RotorCombTracker:
         """The model's rotor speed scale now [-]."""
         return float(self.scales[self.index])
 
+    def line_power(self) -> NDArray[np.float64]:
+        """``2 |X_ji|^2``: the floor power [(m/s^2)^2] each line at each grid scale explains
+        now, shape (scales, lines)."""
+        power: NDArray[np.float64] = 2.0 * (self._bins.real**2 + self._bins.imag**2)
+        return power
+
     def comb_power(self) -> NDArray[np.float64]:
         """``E_j``: the floor power [(m/s^2)^2] the comb at each grid scale explains now."""
-        energy: NDArray[np.float64] = 2.0 * np.sum(self._bins.real**2 + self._bins.imag**2,
-                                                   axis=1)
+        energy: NDArray[np.float64] = np.sum(self.line_power(), axis=1)
         return energy
 
     def update(self, floor_accel_m_s2: float, *, learn: bool = True) -> int | None:
@@ -165,10 +178,14 @@ class RotorCombTracker:
         return self._check()
 
     def _check(self) -> int | None:
-        energy = self.comb_power()
+        lines = self.line_power()
+        energy = np.sum(lines, axis=1)
         best = int(np.argmax(energy))
         self.explained = float(energy[best] / self._power) if self._power > 0.0 else 0.0
+        squares = float(lines[best] @ lines[best])
+        self.lines_effective = float(energy[best]) ** 2 / squares if squares > 0.0 else 0.0
         wins = (best != self.index and self.explained >= self.explained_min
+                and self.lines_effective >= self.lines_min
                 and energy[best] >= self.advantage_min * energy[self.index])
         if wins and best == self.best_index:
             self._held_steps += self._check_steps

@@ -113,3 +113,12 @@ def test_bad_settings_are_refused_by_name(kwargs: dict[str, object], message: st
         RotorCombTracker(BELL412_FREQS_HZ, DT, **kwargs)  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="rotor_estimator='fft'"):
         ClippedOptimalController(rotor_estimator="fft")
+
+
+def test_one_tone_sweeping_past_the_lines_is_no_rotor_speed() -> None:
+    """A 1-40 Hz sweep (the evaluation's) passes every N/rev frequency at every scale: one
+    line at a time carries the comb's power, so it never moves."""
+    tracker = RotorCombTracker(BELL412_FREQS_HZ, DT)
+    assert _moves(tracker, make_excitation("sweep", 20.0, 1000.0, 0).accel_m_per_s2) == []
+    loose = RotorCombTracker(BELL412_FREQS_HZ, DT, lines_min=1.0)  # the rule's reason
+    assert _moves(loose, make_excitation("sweep", 20.0, 1000.0, 0).accel_m_per_s2) != []
