@@ -42,6 +42,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.linalg
 from numpy.typing import NDArray
 
 from mreseat_control.causal_model import DEFAULT_MEASUREMENT_NOISE, discretise_relative
@@ -121,10 +122,12 @@ class OccupantEstimator:
         self.masses_kg: NDArray[np.float64] = np.array([p.total_mass_kg for p in self.occupants])
         self.nominal_index = OCCUPANT_GRID_STEPS.index(0)
         filters = [_body_filter(p, dt_s) for p in self.occupants]
-        self._phi = np.stack([f[0] for f in filters])
-        self._gamma0 = np.stack([f[1] for f in filters])
-        self._gamma1 = np.stack([f[2] for f in filters])
-        self._head = np.stack([f[3] for f in filters])
+        # every candidate's filter in one block-diagonal product per step (one matrix-vector
+        # product is cheaper than a batched one at this size)
+        self._phi = scipy.linalg.block_diag(*(f[0] for f in filters))
+        self._gamma0 = np.concatenate([f[1] for f in filters])
+        self._gamma1 = np.concatenate([f[2] for f in filters])
+        self._head = scipy.linalg.block_diag(*(f[3][None, :] for f in filters))
         self._keep = math.exp(-dt_s / require_positive("window_s", window_s, "s"))
         self._check_steps = max(1, round(require_positive("check_s", check_s, "s") / dt_s))
         self._hold_steps = max(1, round(require_positive("hold_s", hold_s, "s") / dt_s))
@@ -138,8 +141,8 @@ class OccupantEstimator:
         self.switches = 0
         """Changes of the occupant since the reset."""
         self.best_index = self.nominal_index
-        self._z = np.zeros(self._phi.shape[:2])
-        self._unexplained = np.zeros(self._phi.shape[0])
+        self._z = np.zeros(self._phi.shape[0])
+        self._unexplained = np.zeros(len(self.occupants))
         self._previous_seat = math.nan
         self._steps = 0
         self._since = 0
@@ -165,10 +168,11 @@ class OccupantEstimator:
         if math.isnan(previous):
             previous = seat_accel_m_s2
         self._previous_seat = seat_accel_m_s2
-        z = np.einsum("jab,jb->ja", self._phi, self._z)
-        z += self._gamma0 * previous + self._gamma1 * seat_accel_m_s2
+        z = self._phi @ self._z
+        z += self._gamma0 * previous
+        z += self._gamma1 * seat_accel_m_s2
         self._z = z
-        error = head_accel_m_s2 - np.einsum("ja,ja->j", self._head, z)
+        error = head_accel_m_s2 - self._head @ z
         self._unexplained += (1.0 - self._keep) * (error * error - self._unexplained)
         self._steps += 1
         self._since += 1

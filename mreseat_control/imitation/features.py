@@ -51,9 +51,11 @@ class ImitationFeatures:
 
     def __init__(self, *, config: SimulationConfig | None = None,
                  plant: DiscretePlant | None = None, dt_s: float = 1e-3) -> None:
-        # the features the packaged policy was trained on: the nominal rotor speed
+        # the features the packaged policy was trained on: the nominal rotor speed and the
+        # config's occupant
         self.estimator = ClippedOptimalController(config=config, plant=plant, dt_s=dt_s,
-                                                  track_rotor_speed=False)
+                                                  track_rotor_speed=False,
+                                                  estimate_occupant=False)
         self.names = self._names()
         self._out = np.zeros(len(self.names))
         self._n_state = self.estimator.augmented_state.size
