@@ -12,13 +12,14 @@ Readings (docs/studies.md):
 ``amplitude_scale``
     The harmonics' amplitudes (the bump's height, the sweep's amplitude) times the scale.
 ``occupant_mass_kg``
-    The 4-DOF occupant (Table 2.1, or ``occupant_file``) scaled to this total model mass: every
-    mass, stiffness and damping times ``mass / own mass``. Its natural frequencies and damping
-    ratios stay those of the model, and its apparent mass scales with the mass: the
-    normalised apparent mass of seated people varies little with body mass (Fairley & Griffin,
-    1989), which scaling only the masses would contradict (it would lower every resonance as
-    ``1/sqrt(mass)``). It is the seated mass the model represents (60.67 kg for Table 2.1),
-    not a body mass.
+    The 4-DOF occupant (Table 2.1, or ``occupant_file``) scaled to this total model mass: the
+    four masses times ``mass / own mass``, stiffness and damping those of the occupant
+    (:meth:`~mreseat_plant.models.human.HumanParameters.scaled_to_mass`, the project's one
+    reading, issue 13's held-out occupants). It is the seated mass the model represents
+    (60.67 kg for Table 2.1), not a body mass. **A causal law is not told it**: it gets the
+    case's seat with the nominal occupant (:func:`law_plant`), as the evaluation's held-out
+    occupants are run; the offline controllers, which tune on the case's own run, get the
+    case's plant.
 ``parallel_stiffness_n_per_m``, ``series_stiffness_n_per_m``, ``seat_mass_kg``
     Replace the isolator file's ``springs`` values.
 """
@@ -56,6 +57,7 @@ from mreseat_plant.simulation.config import SimulationConfig, default_plant_for
 from mreseat_plant.simulation.plant import DiscretePlant
 
 __all__ = ["RunInputs", "build_controller", "build_excitation", "build_inputs", "build_plant",
+           "law_plant",
            "occupant_parameters"]
 
 SWEEP_AMPLITUDE_M_S2 = 0.05 * STANDARD_GRAVITY_M_PER_S2
@@ -177,21 +179,35 @@ def build_plant(values: Mapping[str, object], config: SimulationConfig) -> Discr
                   config.current_resolution_a, config.freq_resolution_hz)
 
 
+def law_plant(values: Mapping[str, object], config: SimulationConfig) -> DiscretePlant | None:
+    """The plant a causal law of the case is given: the case's seat and isolator with the
+    nominal occupant (``occupant_file`` or Table 2.1, not scaled to ``occupant_mass_kg``);
+    None when that is the default plant (the law builds it itself, and may then estimate
+    the occupant: ``clipped-optimal``'s ``estimate_occupant``)."""
+    nominal = {**values, "occupant_mass_kg": None}
+    plant = build_plant(nominal, config)
+    return None if plant is default_plant_for(config, plant.dt_s) else plant
+
+
 def build_controller(name: str, options: Mapping[str, object], excitation: FloorExcitation,
-                     config: SimulationConfig, plant: DiscretePlant) -> Controller:
+                     config: SimulationConfig, plant: DiscretePlant, *,
+                     causal_plant: DiscretePlant | None = None) -> Controller:
     """Controller ``name`` with ``options``; one that tunes itself gets the case's own run.
 
     The offline controllers (best constant, the offline bound) accept ``excitation``,
-    ``config`` and ``plant``: each case tunes them on its own floor record and seat.
+    ``config`` and ``plant``: each case tunes them on its own floor record and seat. A causal
+    law (one that takes no ``excitation``) is not told the case's occupant: it gets
+    ``causal_plant`` (:func:`law_plant`; None: its own default model).
     """
     accepted = controller_options(name)
     opts = dict(options)
-    if "excitation" in accepted:
+    offline = "excitation" in accepted
+    if offline:
         opts["excitation"] = excitation
     if "config" in accepted:
         opts["config"] = config
-    if "plant" in accepted:
-        opts["plant"] = plant
+    if "plant" in accepted and (offline or causal_plant is not None):
+        opts["plant"] = plant if offline else causal_plant
     return make_controller(name, **opts)
 
 
@@ -202,5 +218,6 @@ def build_inputs(values: Mapping[str, object],
     excitation = build_excitation(values)
     plant = build_plant(values, config)
     controller = build_controller(str(values.get("controller", "passive")), options or {},
-                                  excitation, config, plant)
+                                  excitation, config, plant,
+                                  causal_plant=law_plant(values, config))
     return RunInputs(excitation, plant, config, controller)

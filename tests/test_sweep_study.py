@@ -144,3 +144,39 @@ def test_offline_controllers_are_tuned_on_the_case_own_seat() -> None:
                                          refine=False)
     assert list(result.grid_value[::5]) == list(own.grid_value)
     assert not np.allclose(own.grid_value, default.grid_value, rtol=1e-3)
+
+
+
+def test_a_causal_law_is_not_told_the_cases_occupant_an_offline_one_tunes_on_it(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The population study's occupants are held out from the causal laws, as the
+    evaluation's are: the law runs its own (Table 2.1) model and estimates the occupant."""
+    from mreseat_control.clipped_optimal import ClippedOptimalController
+    from mreseat_study import build
+    from mreseat_study.build import build_inputs, law_plant
+
+    heavy = {"excitation": "bell412-noise", "duration_s": 1.0, "occupant_mass_kg": 98.0}
+    config = SimulationConfig()
+    default = default_plant_for(config, 1e-3)
+    assert law_plant(heavy, config) is None  # the default seat: the law builds its own
+    law = build_inputs({**heavy, "controller": "clipped-optimal"}).controller
+    assert isinstance(law, ClippedOptimalController)
+    assert law.occupant_estimator is not None
+    assert law.model.plant is default  # Table 2.1, not 98 kg
+
+    def table_2_1_plus_seat(plant: object) -> float:
+        return float(sum(plant.model.mass_kg))  # type: ignore[attr-defined]
+
+    given: dict[str, dict[str, object]] = {}
+    monkeypatch.setattr(build, "make_controller",
+                        lambda name, **opts: given.setdefault(name, opts))
+    inputs = build_inputs({**heavy, "controller": "best-constant"})
+    assert given["best-constant"]["plant"] is inputs.plant  # offline: the case's own seat
+    assert table_2_1_plus_seat(inputs.plant) == pytest.approx(
+        table_2_1_plus_seat(default) + 98.0 - HumanParameters().total_mass_kg)
+    # another seat: the causal law gets it, with the nominal occupant
+    stiff = {**heavy, "series_stiffness_n_per_m": 60000.0, "controller": "clipped-optimal"}
+    build_inputs(stiff)
+    seat_only = given["clipped-optimal"]["plant"]
+    assert table_2_1_plus_seat(seat_only) == pytest.approx(table_2_1_plus_seat(default))
+    assert seat_only is not default
