@@ -8,7 +8,7 @@ evaluation's bumps (``w0`` = 5, 10, 20) at the evaluation's record length and at
 and prints the reduction of the Wk head aw against passive and the share of the limit.
 The evaluation's cases stay as defined; this measures how much of a miss is the record.
 
-    .venv/bin/python bench/bump_record_length.py [--json]     # about 1 min (seconds with the limits cached)
+    .venv/bin/python bench/bump_record_length.py [--json]   # about 1 min; seconds, limits cached
 """
 
 from __future__ import annotations

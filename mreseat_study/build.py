@@ -191,7 +191,7 @@ def law_plant(values: Mapping[str, object], config: SimulationConfig) -> Discret
 
 def build_controller(name: str, options: Mapping[str, object], excitation: FloorExcitation,
                      config: SimulationConfig, plant: DiscretePlant, *,
-                     causal_plant: DiscretePlant | None = None) -> Controller:
+                     causal_plant: DiscretePlant | None) -> Controller:
     """Controller ``name`` with ``options``; one that tunes itself gets the case's own run.
 
     The offline controllers (best constant, the offline bound) accept ``excitation``,

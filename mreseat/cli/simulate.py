@@ -28,7 +28,7 @@ from mreseat_plant.simulation.coil import CoilDriverParameters
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.metrics import compute_metrics
 from mreseat_plant.simulation.run import simulate
-from mreseat_study.build import build_controller, build_excitation, build_plant
+from mreseat_study.build import build_controller, build_excitation, build_plant, law_plant
 from mreseat_study.long_run import STREAM_SAMPLES, run_streamed
 from mreseat_study.schema import EXCITATIONS, PARAMETERS, check_value
 
@@ -143,10 +143,12 @@ def command(args: argparse.Namespace) -> int:
         return _streamed(args, values, options, config)
     excitation = build_excitation(values)
     plant = build_plant(values, config)
-    # Controllers that tune themselves on the run (best constant, offline bound) get it.
+    # Controllers that tune themselves on the run (best constant, offline bound) get it; a
+    # causal law gets the seat with the nominal occupant (it is not told --occupant-mass)
     if "progress" in controller_options(args.controller):  # an offline solve: its own bar
         options["progress"] = not args.json
-    controller = build_controller(args.controller, options, excitation, config, plant)
+    controller = build_controller(args.controller, options, excitation, config, plant,
+                                  causal_plant=law_plant(values, config))
     result = simulate(excitation, controller, config, plant=plant, progress=not args.json)
     metrics = compute_metrics(result, discard_s=args.discard)
     if args.csv:
