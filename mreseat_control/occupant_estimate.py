@@ -46,6 +46,7 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from mreseat_control.causal_model import DEFAULT_MEASUREMENT_NOISE, discretise_relative
+from mreseat_control.held_switch import HeldSwitch
 from mreseat_core.errors import ParameterError
 from mreseat_core.validation import require_positive
 from mreseat_plant.models.human import HEAD, HumanParameters, human_model
@@ -85,7 +86,7 @@ def _body_filter(person: HumanParameters, dt_s: float
     return phi, gamma0, gamma1, head_row
 
 
-class OccupantEstimator:
+class OccupantEstimator(HeldSwitch):
     """The seated occupant on a grid, from the head acceleration the body models leave
     unexplained (module docstring).
 
@@ -129,24 +130,19 @@ class OccupantEstimator:
         self._gamma1 = np.concatenate([f[2] for f in filters])
         self._head = scipy.linalg.block_diag(*(f[3][None, :] for f in filters))
         self._keep = math.exp(-dt_s / require_positive("window_s", window_s, "s"))
-        self._check_steps = max(1, round(require_positive("check_s", check_s, "s") / dt_s))
-        self._hold_steps = max(1, round(require_positive("hold_s", hold_s, "s") / dt_s))
-        self._settle_steps = max(1, round(require_positive("settle_s", settle_s, "s") / dt_s))
-        self._warmup_steps = round(2.0 * window_s / dt_s)
-        self.reset()
+        HeldSwitch.__init__(
+            self, self.nominal_index,
+            check_steps=max(1, round(require_positive("check_s", check_s, "s") / dt_s)),
+            hold_steps=max(1, round(require_positive("hold_s", hold_s, "s") / dt_s)),
+            settle_steps=max(1, round(require_positive("settle_s", settle_s, "s") / dt_s)),
+            warmup_steps=round(2.0 * window_s / dt_s))
 
     def reset(self) -> None:
         """Back to the base occupant; the body filters at rest."""
-        self.index = self.nominal_index
-        self.switches = 0
-        """Changes of the occupant since the reset."""
-        self.best_index = self.nominal_index
+        HeldSwitch.reset(self)
         self._z = np.zeros(self._phi.shape[0])
         self._unexplained = np.zeros(len(self.occupants))
         self._previous_seat = math.nan
-        self._steps = 0
-        self._since = 0
-        self._held_steps = 0
 
     @property
     def occupant(self) -> HumanParameters:
@@ -174,9 +170,7 @@ class OccupantEstimator:
         self._z = z
         error = head_accel_m_s2 - self._head @ z
         self._unexplained += (1.0 - self._keep) * (error * error - self._unexplained)
-        self._steps += 1
-        self._since += 1
-        if self._steps % self._check_steps:
+        if not self._count_sample():
             return None
         return self._check()
 
@@ -184,18 +178,5 @@ class OccupantEstimator:
         powers = self._unexplained
         best = int(np.argmin(powers))
         present = powers[self.index]
-        wins = (best != self.index and present > self._floor
-                and powers[best] <= self.ratio_max * present)
-        if wins and best == self.best_index:
-            self._held_steps += self._check_steps
-        else:
-            self._held_steps = self._check_steps if wins else 0
-        self.best_index = best
-        if (self._steps < self._warmup_steps or self._since < self._settle_steps
-                or self._held_steps < self._hold_steps):
-            return None
-        self.index = best
-        self.switches += 1
-        self._since = 0
-        self._held_steps = 0
-        return best
+        wins = present > self._floor and powers[best] <= self.ratio_max * present
+        return self._decide(best, bool(wins))

@@ -51,13 +51,15 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mreseat_control.held_switch import HeldSwitch
+from mreseat_control.rotor_speed import speed_grid
 from mreseat_core.errors import ParameterError
-from mreseat_core.validation import require_finite_array, require_positive
+from mreseat_core.validation import require_positive
 
 __all__ = ["RotorCombTracker"]
 
 
-class RotorCombTracker:
+class RotorCombTracker(HeldSwitch):
     """The rotor speed scale of the floor harmonics, by harmonic summation (module docstring).
 
     Parameters
@@ -90,14 +92,7 @@ class RotorCombTracker:
                  window_s: float = 0.5, explained_min: float = 0.5,
                  lines_min: float = 2.0, advantage_min: float = 1.1, hold_s: float = 0.25,
                  settle_s: float = 0.5, check_s: float = 0.01) -> None:
-        freqs = require_finite_array("freqs_hz", freqs_hz)
-        if freqs.ndim != 1 or freqs.size == 0 or (freqs <= 0.0).any():
-            msg = f"freqs_hz={freqs.tolist()!r} is out of range; expected frequencies > 0 Hz"
-            raise ParameterError(msg)
-        low, high = (float(scale_range[0]), float(scale_range[1]))
-        if not 0.0 < low <= 1.0 <= high:
-            msg = f"scale_range={scale_range!r} is out of range; expected 0 < low <= 1 <= high"
-            raise ParameterError(msg)
+        freqs, self.scales = speed_grid(freqs_hz, scale_range, scale_step)
         if not 0.0 < explained_min < 1.0:
             msg = f"explained_min={explained_min!r} is out of range; expected 0 < it < 1"
             raise ParameterError(msg)
@@ -106,10 +101,7 @@ class RotorCombTracker:
             raise ParameterError(msg)
         self.freqs_hz = freqs
         self.dt_s = require_positive("dt_s", dt_s, "s")
-        self.scale_step = require_positive("scale_step", scale_step)
-        steps = np.arange(math.ceil((low - 1.0) / self.scale_step - 1e-9),
-                          math.floor((high - 1.0) / self.scale_step + 1e-9) + 1, dtype=float)
-        self.scales: NDArray[np.float64] = 1.0 + self.scale_step * steps
+        self.scale_step = float(scale_step)
         self.nominal_index = int(np.argmin(np.abs(self.scales - 1.0)))
         window = require_positive("window_s", window_s, "s")
         self._keep = math.exp(-dt_s / window)
@@ -118,29 +110,23 @@ class RotorCombTracker:
         self.explained_min = float(explained_min)
         self.lines_min = require_positive("lines_min", lines_min)
         self.advantage_min = float(advantage_min)
-        self._check_steps = max(1, round(require_positive("check_s", check_s, "s") / dt_s))
-        self._hold_steps = max(1, round(require_positive("hold_s", hold_s, "s") / dt_s))
-        self._settle_steps = max(1, round(require_positive("settle_s", settle_s, "s") / dt_s))
-        self._warmup_steps = round(2.0 * window / dt_s)
-        self.reset()
+        HeldSwitch.__init__(
+            self, self.nominal_index,
+            check_steps=max(1, round(require_positive("check_s", check_s, "s") / dt_s)),
+            hold_steps=max(1, round(require_positive("hold_s", hold_s, "s") / dt_s)),
+            settle_steps=max(1, round(require_positive("settle_s", settle_s, "s") / dt_s)),
+            warmup_steps=round(2.0 * window / dt_s))
 
     def reset(self) -> None:
         """Back to the nominal speed; the windows empty."""
-        self.index = self.nominal_index
-        self.switches = 0
-        """Changes of the scale since the reset."""
+        HeldSwitch.reset(self)
         self.lines_effective = 0.0
         """Effective number of lines of the best comb at the last check [-]."""
         self.explained = 0.0
         """Share of the floor's power the best comb explained at the last check [-]."""
-        self.best_index = self.nominal_index
-        """The best comb's grid index at the last check."""
         self._bins = np.zeros(self._omega.shape, dtype=complex)
         self._phasor = np.ones(self._omega.shape, dtype=complex)
         self._power = 0.0
-        self._steps = 0
-        self._since = 0
-        self._held_steps = 0
 
     @property
     def scale(self) -> float:
@@ -163,18 +149,17 @@ class RotorCombTracker:
 
         ``learn=False`` (a shock's sample) only advances the demodulators' phase.
         """
-        self._steps += 1
-        self._since += 1
+        due = self._count_sample()
         if learn:
             gain = 1.0 - self._keep
             self._bins *= self._keep
             self._bins += (gain * floor_accel_m_s2) * self._phasor
             self._power += gain * (floor_accel_m_s2 * floor_accel_m_s2 - self._power)
-        if self._steps % self._check_steps:
+        if not due:
             self._phasor *= self._turn
             return None
         # exact phase now and then: the product of unit turns drifts in magnitude
-        self._phasor = np.exp(-1j * self._omega * (self._steps * self.dt_s))
+        self._phasor = np.exp(-1j * self._omega * (self.steps * self.dt_s))
         return self._check()
 
     def _check(self) -> int | None:
@@ -184,19 +169,6 @@ class RotorCombTracker:
         self.explained = float(energy[best] / self._power) if self._power > 0.0 else 0.0
         squares = float(lines[best] @ lines[best])
         self.lines_effective = float(energy[best]) ** 2 / squares if squares > 0.0 else 0.0
-        wins = (best != self.index and self.explained >= self.explained_min
-                and self.lines_effective >= self.lines_min
+        wins = (self.explained >= self.explained_min and self.lines_effective >= self.lines_min
                 and energy[best] >= self.advantage_min * energy[self.index])
-        if wins and best == self.best_index:
-            self._held_steps += self._check_steps
-        else:
-            self._held_steps = self._check_steps if wins else 0
-        self.best_index = best
-        if (self._steps < self._warmup_steps or self._since < self._settle_steps
-                or self._held_steps < self._hold_steps):
-            return None
-        self.index = best
-        self.switches += 1
-        self._since = 0
-        self._held_steps = 0
-        return best
+        return self._decide(best, wins)

@@ -47,7 +47,26 @@ from numpy.typing import ArrayLike, NDArray
 from mreseat_core.errors import ParameterError
 from mreseat_core.validation import require_finite_array, require_positive
 
-__all__ = ["RotorSpeedTracker"]
+__all__ = ["RotorSpeedTracker", "speed_grid"]
+
+
+def speed_grid(freqs_hz: ArrayLike, scale_range: tuple[float, float], scale_step: float
+               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(freqs_hz, scales)``: the nominal N/rev frequencies, checked, and the grid of rotor
+    speed scales ``1 + n scale_step`` within ``scale_range`` (1 on it) a tracker may choose."""
+    freqs = require_finite_array("freqs_hz", freqs_hz)
+    if freqs.ndim != 1 or freqs.size == 0 or (freqs <= 0.0).any():
+        msg = f"freqs_hz={freqs.tolist()!r} is out of range; expected frequencies > 0 Hz"
+        raise ParameterError(msg)
+    low, high = (float(scale_range[0]), float(scale_range[1]))
+    if not 0.0 < low <= 1.0 <= high:
+        msg = f"scale_range={scale_range!r} is out of range; expected 0 < low <= 1 <= high"
+        raise ParameterError(msg)
+    step = require_positive("scale_step", scale_step)
+    steps = np.arange(math.ceil((low - 1.0) / step - 1e-9),
+                      math.floor((high - 1.0) / step + 1e-9) + 1, dtype=float)
+    scales: NDArray[np.float64] = 1.0 + step * steps
+    return freqs, scales
 
 
 class RotorSpeedTracker:
@@ -79,20 +98,9 @@ class RotorSpeedTracker:
                  scale_range: tuple[float, float] = (0.94, 1.06), scale_step: float = 0.005,
                  drift_time_constant_s: float = 0.5, settle_s: float = 1.0,
                  check_s: float = 0.01) -> None:
-        freqs = require_finite_array("freqs_hz", freqs_hz)
-        if freqs.ndim != 1 or freqs.size == 0 or (freqs <= 0.0).any():
-            msg = f"freqs_hz={freqs.tolist()!r} is out of range; expected frequencies > 0 Hz"
-            raise ParameterError(msg)
-        low, high = (float(scale_range[0]), float(scale_range[1]))
-        if not 0.0 < low <= 1.0 <= high:
-            msg = f"scale_range={scale_range!r} is out of range; expected 0 < low <= 1 <= high"
-            raise ParameterError(msg)
-        self.freqs_hz = freqs
+        self.freqs_hz, self.scales = speed_grid(freqs_hz, scale_range, scale_step)
+        self.scale_step = float(scale_step)
         self.dt_s = require_positive("dt_s", dt_s, "s")
-        self.scale_step = require_positive("scale_step", scale_step)
-        steps = np.arange(math.ceil((low - 1.0) / self.scale_step - 1e-9),
-                          math.floor((high - 1.0) / self.scale_step + 1e-9) + 1, dtype=float)
-        self.scales: NDArray[np.float64] = 1.0 + self.scale_step * steps
         self.nominal_index = int(np.argmin(np.abs(self.scales - 1.0)))
         self._check_steps = max(1, round(require_positive("check_s", check_s, "s") / dt_s))
         self._beta = min(1.0, self._check_steps * self.dt_s / require_positive(
