@@ -375,6 +375,19 @@ class ClippedOptimalController:
         self._use(self._variant(index))
         self.observer.take_over(previous)
 
+    def estimates(self) -> dict[str, float]:
+        """What the law has estimated so far, for the controller node's ``/diagnostics``: the
+        rotor speed scale and the occupant's seated mass its model runs, and how often each
+        changed since the reset."""
+        out: dict[str, float] = {}
+        if self.tracker is not None:
+            out["rotor_speed_scale"] = self.tracker.scale
+            out["rotor_speed_changes"] = float(self.tracker.switches)
+        if self.occupant_estimator is not None:
+            out["occupant_mass_kg"] = self.occupant_estimator.occupant.total_mass_kg
+            out["occupant_changes"] = float(self.occupant_estimator.switches)
+        return out
+
     @property
     def augmented_state(self) -> NDArray[np.float64]:
         """``X = [xi; w_Wk; r; h]`` after the last step (a view: copy it to keep it)."""

@@ -192,6 +192,15 @@ class ShockGuardController:
         """Control steps commanded 0 A by the guard since the last reset."""
         return self.detector.shock_steps
 
+    def estimates(self) -> dict[str, float]:
+        """The inner law's estimates (:meth:`ClippedOptimalController.estimates
+        <mreseat_control.clipped_optimal.ClippedOptimalController.estimates>`) and the
+        guard's shocks and 0 A steps since the reset."""
+        inner = getattr(self.inner, "estimates", None)
+        out: dict[str, float] = dict(inner()) if callable(inner) else {}
+        out.update(shocks=float(self.shocks), shock_steps=float(self.shock_steps))
+        return out
+
     def prewarm(self, dt_s: float) -> None:
         """Prepare the inner law (and the detector) for the node's step."""
         prewarm = getattr(self.inner, "prewarm", None)

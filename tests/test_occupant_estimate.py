@@ -115,3 +115,17 @@ def test_clipped_optimal_gets_what_the_told_occupant_gives_and_changes_nothing_e
         ClippedOptimalController(estimate_occupant="yes")  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match=r"ratio_max=1\.5 is out of range"):
         OccupantEstimator(DT, ratio_max=1.5)
+
+
+def test_the_law_reports_its_estimates_for_the_nodes_diagnostics() -> None:
+    """What the controller node puts in /diagnostics (``law_*``): the model it runs now."""
+    heavy = SimulationConfig(occupant=HumanParameters().scaled_to_mass(98.0))
+    guard = make_controller("shock-guard")
+    assert guard.estimates() == {"rotor_speed_scale": 1.0, "rotor_speed_changes": 0.0,  # type: ignore[attr-defined]
+                                 "occupant_mass_kg": pytest.approx(60.67),
+                                 "occupant_changes": 0.0, "shocks": 0.0, "shock_steps": 0.0}
+    simulate(make_excitation("bell412-noise", 2.0, 1000.0, 0), guard, heavy, progress=False)
+    found = guard.estimates()  # type: ignore[attr-defined]
+    assert found["occupant_mass_kg"] == pytest.approx(97.7, abs=0.1)
+    assert found["occupant_changes"] == 1.0
+    assert found["shocks"] == 0.0

@@ -186,6 +186,26 @@ def test_nodes_record_their_paths_and_log_each_choice_once(context: Any) -> None
             node.destroy_node()
 
 
+def test_the_controller_reports_the_laws_estimates_in_its_diagnostics(context: Any) -> None:
+    """A model-based law's rotor speed and occupant estimates are in /diagnostics
+    (``law_*``); a law without estimates adds nothing."""
+    from mreseat.nodes.controller_node import ControllerNode
+
+    guarded = ControllerNode(context=context, use_global_arguments=False,
+                             cli_args=["--ros-args", "-p", "controller:=shock-guard"])
+    plain = ControllerNode(context=context, use_global_arguments=False,
+                           cli_args=["--ros-args", "-p", "controller:=skyhook"])
+    try:
+        values = guarded.diagnostic_values()
+        assert values["law_rotor_speed_scale"] == 1.0
+        assert values["law_occupant_mass_kg"] == pytest.approx(60.67)
+        assert values["law_shocks"] == 0.0
+        assert not any(key.startswith("law_") for key in plain.diagnostic_values())
+    finally:
+        guarded.destroy_node()
+        plain.destroy_node()
+
+
 def test_excitation_publishes_messages_on_the_rclpy_wire_path(
         context: Any, monkeypatch: pytest.MonkeyPatch) -> None:
     """With wire's rclpy fallback the excitation sends floor chunk messages (rclpy's

@@ -454,6 +454,10 @@ class ControllerNode(ManagedGraphNode):
             fail_safe_commands=self.fail_safe_commands,
             end_of_run_commands=self.end_of_run_commands,
         )
+        # a model-based law's estimates (rotor speed, occupant, shocks), as it runs them
+        estimates = getattr(getattr(self, "controller", None), "estimates", None)
+        if callable(estimates):
+            values.update({f"law_{key}": value for key, value in estimates().items()})
         stale = self._stale
         if stale is not None:
             age = stale.age_s(_monotonic())
