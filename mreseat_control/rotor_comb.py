@@ -147,10 +147,11 @@ class RotorCombTracker(HeldSwitch):
     def update(self, floor_accel_m_s2: float, *, learn: bool = True) -> int | None:
         """Take one floor sample; the new grid index when the scale is to change now.
 
-        ``learn=False`` (a shock's sample) only advances the demodulators' phase.
+        ``learn=False`` (a shock's sample) only advances the demodulators' phase, as does a
+        non-finite sample (a broken sensor says nothing about the rotor).
         """
         due = self._count_sample()
-        if learn:
+        if learn and math.isfinite(floor_accel_m_s2):
             gain = 1.0 - self._keep
             self._bins *= self._keep
             self._bins += (gain * floor_accel_m_s2) * self._phasor

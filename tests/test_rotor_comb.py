@@ -85,6 +85,11 @@ def test_a_shock_sample_does_not_enter_the_window() -> None:
         clean.update(float(a), learn=k % 100 != 50)
         shocked.update(float(a) + (500.0 if k % 100 == 50 else 0.0), learn=k % 100 != 50)
     np.testing.assert_array_equal(clean.comb_power(), shocked.comb_power())
+    broken = RotorCombTracker(BELL412_FREQS_HZ, DT)  # NaN samples: skipped, not poisoning
+    for k, a in enumerate(floor):
+        broken.update(float("nan") if k % 100 == 50 else float(a))
+    np.testing.assert_array_equal(clean.comb_power(), broken.comb_power())
+    assert broken.scale == pytest.approx(0.97)
 
 
 def test_clipped_optimal_follows_a_slow_rotor_within_its_first_seconds() -> None:
