@@ -1,8 +1,7 @@
 # The population study of issue 15: occupants 50-100 kg x Bell-412 at rotor speed +-5 % x 3 noise
 # seeds x every registered controller (702 runs of 10 s at 1 kHz with the 13 controllers registered
-# now, 540 when it was measured before `imitation` and the shock guards; the offline bound and the
-# per-step limit dominate: 68 min in three resumed pieces on the shared 2-vCPU VM,
-# docs/studies.md).
+# now; the offline bound and the per-step limit dominate: 26 min in one piece on the idle 2-vCPU
+# VM, session 8; 68 min for 540 runs under load before; docs/studies.md).
 #   mreseat sweep studies/population.yaml --out out/population --report
 schema: mreseat-study
 schema_version: 1
