@@ -133,6 +133,20 @@ def test_a_command_flood_is_rate_limited_counted_and_named(tmp_path: Path) -> No
              if s.name == "/plant"]
     assert plant, "the plant published no /diagnostics into the bag"
     plant_values = {v.key: v.value for v in plant[-1].values}
-    assert 0 < int(plant_values["fl_setpoint_a_rate_limited"]) <= sent, plant_values
+    limited = int(plant_values["fl_setpoint_a_rate_limited"])
+    assert limited <= sent, plant_values
+    # How much of the flood reaches the plant's reader depends on the CPU its process gets
+    # (the stranger's reliable KEEP_LAST writer overwrites what a lagging reader has not
+    # taken): a CI run's plant received too little of it to go over its limit. Over the flood's
+    # second the bucket admits its 1 s burst (full: the loop uses half the 2 kHz refill)
+    # plus the refill, less the loop's own 1000 commands: about 2000 of the flood. A plant
+    # that took more than that and dropped nothing would not be guarding.
+    admitted = int(plant_values["fl_setpoint_a_admitted"])
+    flood_admitted = admitted - summary["steps"]  # the loop's commands, one per step
+    if limited == 0:
+        assert flood_admitted <= 2000.0 * FLOOD_S * 1.25, plant_values  # 25 %: the edges
+        print(f"flood: the plant received {flood_admitted} of the flood, within its limit")
+    else:
+        print(f"flood: the plant dropped {limited}, admitted {flood_admitted} of the flood")
     assert int(plant_values["fl_setpoint_a_publishers_max"]) == 2, plant_values
     assert f"messages on {CMD} over the rate limit of 2000 msg/s dropped" in plant[-1].message

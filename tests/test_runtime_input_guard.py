@@ -18,6 +18,7 @@ def test_a_flood_is_admitted_at_the_limit_rate_and_the_rest_counted() -> None:
     refill = round((n - 1) / 20_000.0 * 2000.0)
     assert abs(admitted - (100 + refill)) <= 1
     assert guard.rate_limited == n - admitted
+    assert guard.admitted == admitted  # what arrived = admitted + rate_limited
     assert "over the rate limit of 2000 msg/s dropped" in guard.problem()
 
 
@@ -36,6 +37,7 @@ def test_lock_step_inputs_have_no_rate_limit() -> None:
     assert input_rate_hz(2.0, 1000.0, realtime=True) == 2000.0
     guard = InputGuard("/x", None)
     assert all(guard.admit(0.0) for _ in range(10_000))
+    assert guard.admitted == 10_000
 
 
 def test_a_second_publisher_is_named() -> None:

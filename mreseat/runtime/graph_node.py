@@ -165,6 +165,7 @@ class GraphNode(Node):
         for guard in self.input_guards:
             key = guard.topic.strip("/").replace("/", "_")
             values[f"{key}_rate_limited"] = guard.rate_limited
+            values[f"{key}_admitted"] = guard.admitted
             values[f"{key}_publishers_max"] = guard.most_publishers
         slack = timer_slack_ns()
         if slack is not None:

@@ -61,7 +61,8 @@ class InputGuard:
         Writers the topic should have; more are reported.
     """
 
-    __slots__ = ("_capacity", "_last_s", "_per_s", "_tokens", "burst", "expected_publishers",
+    __slots__ = ("_capacity", "_last_s", "_per_s", "_tokens", "admitted", "burst",
+                 "expected_publishers",
                  "extra_publisher_nodes", "max_rate_hz", "most_publishers", "rate_limited",
                  "topic")
 
@@ -84,6 +85,8 @@ class InputGuard:
         self._last_s: float | None = None
         self.rate_limited = 0
         """Messages dropped over the rate (never parsed, never obeyed)."""
+        self.admitted = 0
+        """Messages let through (``admitted + rate_limited`` is what arrived)."""
         self.most_publishers = 0
         """The most writers seen on the topic at one census."""
         self.extra_publisher_nodes: tuple[str, ...] = ()
@@ -92,12 +95,14 @@ class InputGuard:
     def admit(self, now_s: float) -> bool:
         """True if a message arriving at ``now_s`` [s, monotonic] is within the rate."""
         if self.max_rate_hz is None:
+            self.admitted += 1
             return True
         last, self._last_s = self._last_s, now_s
         if last is not None and now_s > last:
             self._tokens = min(self._capacity, self._tokens + (now_s - last) * self._per_s)
         if self._tokens >= 1.0:
             self._tokens -= 1.0
+            self.admitted += 1
             return True
         self.rate_limited += 1
         return False
