@@ -1,17 +1,18 @@
 """What the best causal law lacks on the held-out cases where it misses 50 % of the limit.
 
 Issue 13, section 3: "if a target is not reachable, show why (... what information it uses
-that a causal law lacks)". The evaluation (``mreseat compare-thesis --controllers``) gives
+that a causal law lacks)". The evaluation (``mreseat compare-thesis --controllers``) gave
 ``shock-guard`` (clipped-optimal inside the shock guard) 0.50 of the limit on
-``bell412-noise 98 kg`` and 0.42 on ``bell412 rotor -3 %``. Each of these cases withholds one
-thing from the causal law: the occupant (the law's model is the Table 2.1 occupant) and the
-rotor speed (the law's floor model has the nominal N/rev frequencies and must find the speed
-itself, ``RotorSpeedTracker``). This script runs the law **as evaluated** beside the same law
-**told** that one thing (the case's occupant in its model; the true N/rev frequencies, no
-tracking), on the limit's seeds of the case (the first three; one for the deterministic
-rotor case), and prints the reduction of the Wk head aw against passive 0 A and the share of
-the limit, (passive - law) / (passive - limit), per seed and over the seeds as the evaluation
-does (mean of the reductions over mean of the limit's).
+``bell412-noise 98 kg`` and 0.42 on ``bell412 rotor -3 %`` in session 7, 0.56 and 0.66 since
+the law estimates both (session 8). Each of these cases withholds one thing from the causal
+law: the occupant (the law's model starts with the Table 2.1 occupant and must find it,
+``OccupantEstimator``) and the rotor speed (its floor model starts with the nominal N/rev
+frequencies and must find the speed, ``RotorCombTracker``). This script runs the law **as
+evaluated** beside the same law **told** that one thing (the case's occupant in its model;
+the true N/rev frequencies, no tracking), on the limit's seeds of the case (the first three;
+one for the deterministic rotor case), and prints the reduction of the Wk head aw against
+passive 0 A and the share of the limit, (passive - law) / (passive - limit), per seed and
+over the seeds as the evaluation does (mean of the reductions over mean of the limit's).
 
 The told law is *not* causal in the evaluation's sense (it gets what the case withholds), so it
 is no candidate; it measures how much of the gap that one piece of information explains.
