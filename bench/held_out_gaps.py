@@ -1,4 +1,4 @@
-"""What the best causal law lacks on the held-out cases where it misses 50 % of the limit.
+"""What the best causal law lacked on the held-out cases where it missed 50 % of the limit.
 
 Issue 13, section 3: "if a target is not reachable, show why (... what information it uses
 that a causal law lacks)". The evaluation (``mreseat compare-thesis --controllers``) gave
