@@ -3,14 +3,15 @@ common base).
 
 The causal laws' estimators (:class:`~mreseat_control.rotor_comb.RotorCombTracker`, the rotor
 speed; :class:`~mreseat_control.occupant_estimate.OccupantEstimator`, the occupant) pick a
-grid point of the law's model from a running statistic checked every ``check_steps``
-samples. A change costs the law a retuned model, so it is made only when the same winner,
-satisfying the estimator's own conditions, held for ``hold_steps``; not before
-``warmup_steps`` after the reset (the statistic's window is still filling) and at most once
-per ``settle_steps``.
+grid point of the law's model from a running statistic checked every ``check_s``. A change
+costs the law a retuned model, so it is made only when the same winner, satisfying the
+estimator's own conditions, held for ``hold_s``; not before ``warmup_s`` after the reset
+(the statistic's window is still filling) and at most once per ``settle_s``.
 """
 
 from __future__ import annotations
+
+from mreseat_core.validation import require_non_negative, require_positive
 
 __all__ = ["HeldSwitch"]
 
@@ -24,18 +25,25 @@ class HeldSwitch:
     ----------
     nominal_index
         The index after a reset.
-    check_steps, hold_steps, settle_steps, warmup_steps
-        Samples between two checks, the winner's least hold, the least time between two
-        changes and the least time after the reset [samples].
+    dt_s
+        Sample interval [s].
+    check_s, hold_s, settle_s, warmup_s
+        Time between two checks, the winner's least hold, the least time between two
+        changes and the least time after the reset [s] (held as whole samples: the first
+        three at least one).
     """
 
-    def __init__(self, nominal_index: int, *, check_steps: int, hold_steps: int,
-                 settle_steps: int, warmup_steps: int) -> None:
+    def __init__(self, nominal_index: int, dt_s: float, *, check_s: float, hold_s: float,
+                 settle_s: float, warmup_s: float) -> None:
+        def samples(name: str, value: float) -> int:
+            return max(1, round(require_positive(name, value, "s") / dt_s))
+
+        require_positive("dt_s", dt_s, "s")
         self.nominal_index = nominal_index
-        self.check_steps = check_steps
-        self.hold_steps = hold_steps
-        self.settle_steps = settle_steps
-        self.warmup_steps = warmup_steps
+        self.check_steps = samples("check_s", check_s)
+        self.hold_steps = samples("hold_s", hold_s)
+        self.settle_steps = samples("settle_s", settle_s)
+        self.warmup_steps = round(require_non_negative("warmup_s", warmup_s, "s") / dt_s)
         self.reset()
 
     def reset(self) -> None:

@@ -130,12 +130,8 @@ class OccupantEstimator(HeldSwitch):
         self._gamma1 = np.concatenate([f[2] for f in filters])
         self._head = scipy.linalg.block_diag(*(f[3][None, :] for f in filters))
         self._keep = math.exp(-dt_s / require_positive("window_s", window_s, "s"))
-        HeldSwitch.__init__(
-            self, self.nominal_index,
-            check_steps=max(1, round(require_positive("check_s", check_s, "s") / dt_s)),
-            hold_steps=max(1, round(require_positive("hold_s", hold_s, "s") / dt_s)),
-            settle_steps=max(1, round(require_positive("settle_s", settle_s, "s") / dt_s)),
-            warmup_steps=round(2.0 * window_s / dt_s))
+        HeldSwitch.__init__(self, self.nominal_index, dt_s, check_s=check_s, hold_s=hold_s,
+                            settle_s=settle_s, warmup_s=2.0 * window_s)
 
     def reset(self) -> None:
         """Back to the base occupant; the body filters at rest."""

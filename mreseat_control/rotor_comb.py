@@ -110,12 +110,8 @@ class RotorCombTracker(HeldSwitch):
         self.explained_min = float(explained_min)
         self.lines_min = require_positive("lines_min", lines_min)
         self.advantage_min = float(advantage_min)
-        HeldSwitch.__init__(
-            self, self.nominal_index,
-            check_steps=max(1, round(require_positive("check_s", check_s, "s") / dt_s)),
-            hold_steps=max(1, round(require_positive("hold_s", hold_s, "s") / dt_s)),
-            settle_steps=max(1, round(require_positive("settle_s", settle_s, "s") / dt_s)),
-            warmup_steps=round(2.0 * window / dt_s))
+        HeldSwitch.__init__(self, self.nominal_index, dt_s, check_s=check_s, hold_s=hold_s,
+                            settle_s=settle_s, warmup_s=2.0 * window)
 
     def reset(self) -> None:
         """Back to the nominal speed; the windows empty."""

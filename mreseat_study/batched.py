@@ -41,13 +41,7 @@ from mreseat_plant.simulation.batch_cases import plant_signature, simulate_cases
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.results import SimulationResult
 from mreseat_plant.simulation.run import choose_engine
-from mreseat_study.build import (
-    RunInputs,
-    build_controller,
-    build_excitation,
-    build_plant,
-    law_plant,
-)
+from mreseat_study.build import RunInputs, build_controller, build_excitation, build_plant
 from mreseat_study.cases import Case
 
 __all__ = ["MAX_GROUP_CASES", "MAX_GROUP_SAMPLES", "MIN_GROUP_CASES", "Group", "group_cap",
@@ -150,8 +144,7 @@ def _candidate(case: Case) -> RunInputs | None:
         plant = build_plant(values, config)
         excitation = build_excitation(values)
         controller = build_controller(str(values.get("controller")), case.controller_options,
-                                      excitation, config, plant,
-                                      causal_plant=law_plant(values, config))
+                                      excitation, config, plant, values=values)
         if not isinstance(controller, VectorisedController):
             return None
         if choose_engine("auto", controller, config, plant).engine != "lean":

@@ -191,13 +191,14 @@ def law_plant(values: Mapping[str, object], config: SimulationConfig) -> Discret
 
 def build_controller(name: str, options: Mapping[str, object], excitation: FloorExcitation,
                      config: SimulationConfig, plant: DiscretePlant, *,
-                     causal_plant: DiscretePlant | None) -> Controller:
-    """Controller ``name`` with ``options``; one that tunes itself gets the case's own run.
+                     values: Mapping[str, object]) -> Controller:
+    """Controller ``name`` with ``options`` for the case ``values``; one that tunes itself
+    gets the case's own run.
 
     The offline controllers (best constant, the offline bound) accept ``excitation``,
     ``config`` and ``plant``: each case tunes them on its own floor record and seat. A causal
     law (one that takes no ``excitation``) is not told the case's occupant: it gets
-    ``causal_plant`` (:func:`law_plant`; None: its own default model).
+    :func:`law_plant` (nothing when that is the default plant: its own default model).
     """
     accepted = controller_options(name)
     opts = dict(options)
@@ -206,8 +207,10 @@ def build_controller(name: str, options: Mapping[str, object], excitation: Floor
         opts["excitation"] = excitation
     if "config" in accepted:
         opts["config"] = config
-    if "plant" in accepted and (offline or causal_plant is not None):
-        opts["plant"] = plant if offline else causal_plant
+    if "plant" in accepted:
+        given = plant if offline else law_plant(values, config)
+        if given is not None:
+            opts["plant"] = given
     return make_controller(name, **opts)
 
 
@@ -218,6 +221,5 @@ def build_inputs(values: Mapping[str, object],
     excitation = build_excitation(values)
     plant = build_plant(values, config)
     controller = build_controller(str(values.get("controller", "passive")), options or {},
-                                  excitation, config, plant,
-                                  causal_plant=law_plant(values, config))
+                                  excitation, config, plant, values=values)
     return RunInputs(excitation, plant, config, controller)

@@ -20,7 +20,7 @@ from mreseat_plant.simulation.chunked import simulate_chunked
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.metrics import RunMetrics
 from mreseat_plant.simulation.stream_metrics import StreamingRunMetrics
-from mreseat_study.build import build_controller, build_excitation, build_plant, law_plant
+from mreseat_study.build import build_controller, build_excitation, build_plant
 
 __all__ = ["StreamedRun", "run_streamed"]
 
@@ -55,12 +55,12 @@ def run_streamed(values: Mapping[str, object], controller: str,
                                 rotor_speed_scale=float(values.get("rotor_speed_scale") or 1.0),  # type: ignore[arg-type]
                                 amplitude_scale=float(values.get("amplitude_scale", 1.0)))  # type: ignore[arg-type]
         made = build_controller(controller, options, None, config, plant,  # type: ignore[arg-type]
-                                causal_plant=law_plant(values, config))
+                                values=values)
         floor = "chunked"
     else:
         excitation = build_excitation(values)
         made = build_controller(controller, options, excitation, config, plant,
-                                causal_plant=law_plant(values, config))
+                                values=values)
         chunks = slice_chunks(excitation, chunk_samples=chunk_samples)
         floor = "in memory"
     metrics = StreamingRunMetrics(fs, discard_s=discard_s)

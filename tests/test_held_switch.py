@@ -15,7 +15,7 @@ def _run(switch: HeldSwitch, winners: list[tuple[int, bool]]) -> list[tuple[int,
 
 
 def test_a_winner_changes_it_after_its_hold_not_before_warmup_then_settles() -> None:
-    switch = HeldSwitch(5, check_steps=10, hold_steps=50, settle_steps=60, warmup_steps=100)
+    switch = HeldSwitch(5, 1e-3, check_s=0.010, hold_s=0.050, settle_s=0.060, warmup_s=0.100)
     # 3 wins from the start: held from the first check (sample 9); 50 held at sample 49, but
     # the warm-up (100 samples) comes first
     assert _run(switch, [(3, True)] * 150) == [(99, 3)]
@@ -29,7 +29,7 @@ def test_a_winner_changes_it_after_its_hold_not_before_warmup_then_settles() -> 
 
 
 def test_a_wandering_winner_or_a_lost_condition_restarts_the_hold() -> None:
-    switch = HeldSwitch(0, check_steps=10, hold_steps=40, settle_steps=10, warmup_steps=0)
+    switch = HeldSwitch(0, 1e-3, check_s=0.010, hold_s=0.040, settle_s=0.010, warmup_s=0.0)
     wandering = [(1 + (k // 10) % 2, True) for k in range(400)]  # 1, 2, 1, 2 ... per check
     assert _run(switch, wandering) == []
     switch.reset()
@@ -40,3 +40,4 @@ def test_a_wandering_winner_or_a_lost_condition_restarts_the_hold() -> None:
     assert _run(switch, [(2, True)] * 40) == [(39, 2)]
     switch.reset()
     assert (switch.index, switch.switches, switch.steps) == (0, 0, 0)
+    assert (switch.check_steps, switch.hold_steps, switch.warmup_steps) == (10, 40, 0)

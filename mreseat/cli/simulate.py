@@ -28,7 +28,7 @@ from mreseat_plant.simulation.coil import CoilDriverParameters
 from mreseat_plant.simulation.config import SimulationConfig
 from mreseat_plant.simulation.metrics import compute_metrics
 from mreseat_plant.simulation.run import simulate
-from mreseat_study.build import build_controller, build_excitation, build_plant, law_plant
+from mreseat_study.build import build_controller, build_excitation, build_plant
 from mreseat_study.long_run import STREAM_SAMPLES, run_streamed
 from mreseat_study.schema import EXCITATIONS, PARAMETERS, check_value
 
@@ -148,7 +148,7 @@ def command(args: argparse.Namespace) -> int:
     if "progress" in controller_options(args.controller):  # an offline solve: its own bar
         options["progress"] = not args.json
     controller = build_controller(args.controller, options, excitation, config, plant,
-                                  causal_plant=law_plant(values, config))
+                                  values=values)
     result = simulate(excitation, controller, config, plant=plant, progress=not args.json)
     metrics = compute_metrics(result, discard_s=args.discard)
     if args.csv:
